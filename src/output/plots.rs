@@ -1,0 +1,1 @@
+//! PNG plots of a trace (to be written).

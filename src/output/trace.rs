@@ -1,0 +1,103 @@
+//! The recorded time series of one run: one row per control tick, named columns in SI units.
+
+use std::io::Write;
+use std::path::Path;
+
+/// A time interval in which the transmission was in one named shift phase.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PhaseInterval {
+    /// Phase name as written in the trace's `phase` column (for example `torque_phase`).
+    pub name: String,
+    /// Start of the interval, s.
+    pub start_s: f64,
+    /// End of the interval, s.
+    pub end_s: f64,
+}
+
+/// Column-major table of samples. The first column is always `time_s`; every row also carries the
+/// name of the shift phase the transmission was in at that sample.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+    phase_names: Vec<String>,
+    phase_of_row: Vec<u16>,
+}
+
+impl Trace {
+    /// An empty trace with the given numeric column names (`time_s` is added in front if missing).
+    pub fn new(mut names: Vec<String>) -> Self {
+        if names.first().map(String::as_str) != Some("time_s") {
+            names.insert(0, "time_s".to_string());
+        }
+        let columns = vec![Vec::new(); names.len()];
+        Trace { names, columns, phase_names: Vec::new(), phase_of_row: Vec::new() }
+    }
+
+    /// Appends one row. `values` must hold one value per column, `time_s` first.
+    pub fn push_row(&mut self, values: &[f64], phase: &str) {
+        debug_assert_eq!(values.len(), self.columns.len());
+        for (column, v) in self.columns.iter_mut().zip(values) {
+            column.push(*v);
+        }
+        let index = match self.phase_names.iter().position(|p| p == phase) {
+            Some(i) => i,
+            None => {
+                self.phase_names.push(phase.to_string());
+                self.phase_names.len() - 1
+            }
+        };
+        self.phase_of_row.push(index as u16);
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.phase_of_row.len()
+    }
+
+    /// True when no row was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.phase_of_row.is_empty()
+    }
+
+    /// Names of the numeric columns, `time_s` first.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The samples of the column with this name, if it exists.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
+    }
+
+    /// Sample times, s.
+    pub fn time(&self) -> &[f64] {
+        &self.columns[0]
+    }
+
+    /// Phase name of row `row`.
+    pub fn phase(&self, row: usize) -> &str {
+        &self.phase_names[self.phase_of_row[row] as usize]
+    }
+
+    /// Writes the trace as CSV: a header row, then one row per sample; the `phase` column follows
+    /// `time_s`. Numbers are written in Rust's shortest round-trip form, so a rerun that produces the
+    /// same numbers produces the same bytes.
+    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
+        let file = std::fs::File::create(path)?;
+        let mut out = std::io::BufWriter::new(file);
+        write!(out, "time_s,phase")?;
+        for name in &self.names[1..] {
+            write!(out, ",{name}")?;
+        }
+        writeln!(out)?;
+        for row in 0..self.len() {
+            write!(out, "{},{}", self.columns[0][row], self.phase(row))?;
+            for column in &self.columns[1..] {
+                write!(out, ",{}", column[row])?;
+            }
+            writeln!(out)?;
+        }
+        out.flush()
+    }
+}

@@ -31,7 +31,12 @@ impl Trace {
             names.insert(0, "time_s".to_string());
         }
         let columns = vec![Vec::new(); names.len()];
-        Trace { names, columns, phase_names: Vec::new(), phase_of_row: Vec::new() }
+        Trace {
+            names,
+            columns,
+            phase_names: Vec::new(),
+            phase_of_row: Vec::new(),
+        }
     }
 
     /// Appends one row. `values` must hold one value per column, `time_s` first.
@@ -67,7 +72,10 @@ impl Trace {
 
     /// The samples of the column with this name, if it exists.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.columns[i].as_slice())
     }
 
     /// Sample times, s.

@@ -1,0 +1,20 @@
+//! Controllers of the torque-sensor upshift (thesis ch. 4) and their signal-processing parts.
+//!
+//! Primitives (plain Rust, no ECS):
+//!
+//! * [`pid`]: discrete parallel PID with limits, anti-windup, filtered derivative and
+//!   bumpless reset (the thesis's pressure and engine-torque controllers);
+//! * [`filters`]: five-sample moving average (ch. 4.3.2) and the exact first-order lag
+//!   of the clutch actuator (eq. 4.5);
+//! * [`noise`]: seeded band-limited white noise for the torque measurement (ch. 4.3.2);
+//! * [`reference`](mod@reference): per-phase torque reference ramps (ch. 4.3.1).
+
+pub mod filters;
+pub mod noise;
+pub mod pid;
+pub mod reference;
+
+pub use filters::{FirstOrderLag, MovingAverage};
+pub use noise::{BandLimitedWhiteNoise, NoiseConfig};
+pub use pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
+pub use reference::Ramp;

@@ -1,0 +1,6 @@
+//! Small numerical building blocks: lookup tables and the dense linear algebra of the network.
+
+pub mod linalg;
+pub mod table;
+
+pub use table::{LevelTable, Table1};

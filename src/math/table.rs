@@ -1,0 +1,174 @@
+//! Lookup tables: piecewise-linear curves and families of curves over a second input.
+
+use glam::DVec2;
+
+/// A piecewise-linear curve y(x) through breakpoints with strictly increasing x. Outside the
+/// breakpoints the end values are held (no extrapolation), as a TCU's lookup tables do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table1 {
+    points: Vec<DVec2>,
+}
+
+/// Why a list of breakpoints is not a table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TableError {
+    /// No breakpoint at all.
+    Empty,
+    /// Breakpoint `index` has an x not greater than the one before it.
+    NotIncreasing { index: usize, x_before: f64, x: f64 },
+    /// Breakpoint `index` holds NaN or an infinity.
+    NotFinite { index: usize },
+}
+
+impl std::fmt::Display for TableError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TableError::Empty => write!(f, "a table needs at least one breakpoint"),
+            TableError::NotIncreasing { index, x_before, x } => write!(
+                f,
+                "breakpoint {index} has x = {x}, not greater than the x = {x_before} before it: \
+                 x must increase strictly"
+            ),
+            TableError::NotFinite { index } => {
+                write!(f, "breakpoint {index} is not a finite number")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TableError {}
+
+impl Table1 {
+    /// A table through `(x, y)` breakpoints; x must increase strictly.
+    pub fn new(points: &[(f64, f64)]) -> Result<Self, TableError> {
+        if points.is_empty() {
+            return Err(TableError::Empty);
+        }
+        for (index, &(x, y)) in points.iter().enumerate() {
+            if !x.is_finite() || !y.is_finite() {
+                return Err(TableError::NotFinite { index });
+            }
+            if index > 0 && x <= points[index - 1].0 {
+                return Err(TableError::NotIncreasing {
+                    index,
+                    x_before: points[index - 1].0,
+                    x,
+                });
+            }
+        }
+        Ok(Table1 {
+            points: points.iter().map(|&(x, y)| DVec2::new(x, y)).collect(),
+        })
+    }
+
+    /// A constant curve.
+    pub fn constant(y: f64) -> Self {
+        Table1 {
+            points: vec![DVec2::new(0.0, y)],
+        }
+    }
+
+    /// The value at `x`: linear between breakpoints, the end value beyond them.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        let p = &self.points;
+        let last = p.len() - 1;
+        if x <= p[0].x {
+            return p[0].y;
+        }
+        if x >= p[last].x {
+            return p[last].y;
+        }
+        // Tables here hold a few dozen points at most: a binary search on x.
+        let i = p.partition_point(|q| q.x <= x);
+        let (a, b) = (p[i - 1], p[i]);
+        a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x)
+    }
+
+    /// The breakpoints as `(x, y)` pairs.
+    pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.points.iter().map(|p| (p.x, p.y))
+    }
+
+    /// Smallest and largest x of the breakpoints.
+    pub fn x_range(&self) -> (f64, f64) {
+        (self.points[0].x, self.points[self.points.len() - 1].x)
+    }
+}
+
+/// A family of curves y(level, x): one [`Table1`] per level, linear in the level between them and
+/// held beyond the first and last level (for example an engine's part-load factor per throttle).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelTable {
+    levels: Vec<f64>,
+    curves: Vec<Table1>,
+}
+
+impl LevelTable {
+    /// A family from `(level, curve)` pairs; levels must increase strictly.
+    pub fn new(mut entries: Vec<(f64, Table1)>) -> Result<Self, TableError> {
+        entries.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if entries.is_empty() {
+            return Err(TableError::Empty);
+        }
+        for i in 1..entries.len() {
+            if entries[i].0 <= entries[i - 1].0 {
+                return Err(TableError::NotIncreasing {
+                    index: i,
+                    x_before: entries[i - 1].0,
+                    x: entries[i].0,
+                });
+            }
+        }
+        let (levels, curves) = entries.into_iter().unzip();
+        Ok(LevelTable { levels, curves })
+    }
+
+    /// The value at `level` and `x`.
+    #[inline]
+    pub fn eval(&self, level: f64, x: f64) -> f64 {
+        let l = &self.levels;
+        let last = l.len() - 1;
+        if level <= l[0] {
+            return self.curves[0].eval(x);
+        }
+        if level >= l[last] {
+            return self.curves[last].eval(x);
+        }
+        let i = l.partition_point(|&q| q <= level);
+        let w = (level - l[i - 1]) / (l[i] - l[i - 1]);
+        let lo = self.curves[i - 1].eval(x);
+        let hi = self.curves[i].eval(x);
+        lo + w * (hi - lo)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolates_and_holds_ends() {
+        let t = Table1::new(&[(0.0, 1.0), (1.0, 3.0), (3.0, -1.0)]).unwrap();
+        assert_eq!(t.eval(-5.0), 1.0);
+        assert_eq!(t.eval(0.5), 2.0);
+        assert_eq!(t.eval(2.0), 1.0);
+        assert_eq!(t.eval(9.0), -1.0);
+        assert_eq!(t.eval(1.0), 3.0);
+    }
+
+    #[test]
+    fn rejects_non_increasing_x() {
+        let e = Table1::new(&[(0.0, 1.0), (0.0, 2.0)]).unwrap_err();
+        assert!(matches!(e, TableError::NotIncreasing { index: 1, .. }));
+    }
+
+    #[test]
+    fn level_table_is_linear_between_levels() {
+        let lo = Table1::new(&[(0.0, 0.0), (10.0, 10.0)]).unwrap();
+        let hi = Table1::constant(20.0);
+        let f = LevelTable::new(vec![(1.0, hi), (0.0, lo)]).unwrap();
+        assert_eq!(f.eval(0.5, 4.0), 0.5 * 4.0 + 0.5 * 20.0);
+        assert_eq!(f.eval(2.0, 4.0), 20.0);
+    }
+}

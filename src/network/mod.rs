@@ -1,0 +1,13 @@
+//! The drivetrain as a network of members, rigid couplings, friction elements and force elements;
+//! the mode logic of its friction elements; and the plant that integrates it between control ticks.
+
+pub mod mode;
+pub mod plant;
+pub mod topology;
+
+pub use mode::{LockSet, ModeMatrices};
+pub use plant::{
+    EnergyBalance, FrictionMode, Plant, PlantError, PlantEvent, PlantEventKind, SolverOptions,
+    SolverStats,
+};
+pub use topology::{Constraint, Member, Network};

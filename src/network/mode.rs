@@ -1,0 +1,135 @@
+//! One mode of the network (a set of locked friction elements) and its matrices, factored once and
+//! cached. With constraint matrix G (the rigid couplings plus one row per locked element) and an
+//! orthonormal null-space basis N of G, the accelerations and constraint torques of
+//! `M·ω̇ = τ + Gᵀλ, G·ω̇ = 0` are linear in the applied torques:
+//! `ω̇ = P·τ` with `P = N (NᵀMN)⁻¹ Nᵀ`, and `λ = Λ·τ` with `Λ = (Gᵀ)⁺ (M·P − I)`.
+
+use super::topology::Network;
+use crate::math::linalg::{null_space, pseudo_inverse};
+use nalgebra::DMatrix;
+
+/// Bit set of locked friction elements (bit i: element i locked).
+pub type LockSet = u64;
+
+/// Factored matrices of one mode.
+#[derive(Debug, Clone)]
+pub struct ModeMatrices {
+    n: usize,
+    /// Degrees of freedom left in this mode.
+    pub dof: usize,
+    /// True when the locked elements add rows that the others already imply (their torques are
+    /// then the minimum-norm split).
+    pub redundant: bool,
+    /// Members whose speed this mode forces to zero although nothing grounds them.
+    pub frozen: Vec<usize>,
+    /// P, row-major n × n.
+    accel: Vec<f64>,
+    /// For each friction element: the row of Λ giving its constraint torque, if locked.
+    lock_torque_rows: Vec<Option<Vec<f64>>>,
+    /// M-orthogonal projector onto the mode's admissible speeds, row-major n × n.
+    projector: Vec<f64>,
+}
+
+impl ModeMatrices {
+    /// Assembles and factors the mode in which exactly the elements in `locked` are locked.
+    pub fn new(net: &Network, locked: LockSet) -> Self {
+        let n = net.members.len();
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for c in &net.constraints {
+            let mut r = vec![0.0; n];
+            for &(m, k) in &c.terms {
+                r[m] += k;
+            }
+            rows.push(r);
+        }
+        let first_lock_row = rows.len();
+        let mut lock_row_of = vec![None; net.frictions.len()];
+        for (i, f) in net.frictions.iter().enumerate() {
+            if locked & (1 << i) != 0 {
+                let mut r = vec![0.0; n];
+                r[f.a] += 1.0;
+                if let Some(b) = f.b {
+                    r[b] -= 1.0;
+                }
+                lock_row_of[i] = Some(rows.len());
+                rows.push(r);
+            }
+        }
+        let g = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+        let (rank, basis) = null_space(&g);
+        let m = DMatrix::from_fn(
+            n,
+            n,
+            |i, j| if i == j { net.members[i].inertia } else { 0.0 },
+        );
+        let reduced = basis.transpose() * &m * &basis;
+        let reduced_inv = reduced
+            .clone()
+            .try_inverse()
+            .unwrap_or_else(|| pseudo_inverse(&reduced));
+        let p = &basis * &reduced_inv * basis.transpose();
+        let lambda = pseudo_inverse(&g.transpose()) * (&m * &p - DMatrix::identity(n, n));
+        let projector = &p * &m;
+        let frozen = (0..n)
+            .filter(|&j| basis.row(j).norm() < 1e-9)
+            .filter(|&j| {
+                !net.constraints
+                    .iter()
+                    .any(|c| c.terms.len() == 1 && c.terms[0].0 == j)
+            })
+            .collect();
+        let to_vec = |a: &DMatrix<f64>| {
+            let mut v = Vec::with_capacity(a.nrows() * a.ncols());
+            for i in 0..a.nrows() {
+                for j in 0..a.ncols() {
+                    v.push(a[(i, j)]);
+                }
+            }
+            v
+        };
+        let lock_torque_rows = lock_row_of
+            .iter()
+            .map(|r| r.map(|r| (0..n).map(|j| lambda[(r, j)]).collect()))
+            .collect();
+        let _ = first_lock_row;
+        ModeMatrices {
+            n,
+            dof: basis.ncols(),
+            redundant: rank < rows.len(),
+            frozen,
+            accel: to_vec(&p),
+            lock_torque_rows,
+            projector: to_vec(&projector),
+        }
+    }
+
+    /// Accelerations `ω̇ = P·τ`.
+    #[inline]
+    pub fn accelerations(&self, tau: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        for (i, o) in out.iter_mut().enumerate().take(n) {
+            let row = &self.accel[i * n..(i + 1) * n];
+            *o = row.iter().zip(tau).map(|(a, t)| a * t).sum();
+        }
+    }
+
+    /// Constraint torque λ of locked element `element` (the torque the constraint applies to its
+    /// member a; member b receives −λ), or `None` if it is not locked in this mode.
+    #[inline]
+    pub fn lock_torque(&self, element: usize, tau: &[f64]) -> Option<f64> {
+        self.lock_torque_rows[element]
+            .as_ref()
+            .map(|row| row.iter().zip(tau).map(|(a, t)| a * t).sum())
+    }
+
+    /// Projects speeds onto the mode's constraints, M-orthogonally: momentum in the admissible
+    /// directions is kept and kinetic energy never rises.
+    pub fn project(&self, omega: &mut [f64]) {
+        let n = self.n;
+        let old = omega[..n].to_vec();
+        for (i, o) in omega.iter_mut().enumerate().take(n) {
+            let row = &self.projector[i * n..(i + 1) * n];
+            *o = row.iter().zip(&old).map(|(a, w)| a * w).sum();
+        }
+    }
+}

@@ -1,0 +1,1053 @@
+//! The plant: a network with its continuous state, integrated between control ticks by an adaptive
+//! Dormand–Prince method, with friction-element events located in time and the mode resolved at
+//! each event (DESIGN.md: "Friction elements are hybrid").
+
+use super::mode::{LockSet, ModeMatrices};
+use super::topology::Network;
+use crate::integrate::{Dopri5, Tolerance, roots};
+use crate::plant::{Channels, EvalCtx, FrictionLaw};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Mode of one friction element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FrictionMode {
+    /// Both sides turn together; the element carries the constraint torque.
+    Locked,
+    /// Slipping with friction against the slip of this sign (+1: ω_a > ω_b).
+    Slipping(f64),
+    /// Carries no torque (a disengaged clutch, an overrunning one-way clutch).
+    Free,
+}
+
+/// What happened to a friction element.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantEventKind {
+    /// Slip reached zero and the element holds: it locked.
+    Lock,
+    /// A locked element's torque exceeded its static capacity: it slips.
+    BreakLoose,
+    /// A one-way clutch stopped driving and freewheels.
+    Overrun,
+    /// A disengaged element started carrying torque (pressure above kiss point).
+    Engage,
+    /// An element lost its engagement.
+    Release,
+    /// Slip went through zero without locking.
+    SlipReversal,
+}
+
+/// An event of the network, located in time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantEvent {
+    /// Event time, s.
+    pub time_s: f64,
+    /// What happened.
+    pub kind: PlantEventKind,
+    /// Index of the friction element.
+    pub element: usize,
+    /// Energy dissipated so far by each friction element at the event, J (for per-phase sums).
+    pub friction_energy_j: Vec<f64>,
+}
+
+/// Accuracy and budgets of the plant step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Error tolerances of the adaptive integration.
+    pub tolerance: Tolerance,
+    /// Largest step, s (the control tick bounds it anyway).
+    pub max_step_s: f64,
+    /// Most integration steps in one tick before the run is stopped.
+    pub max_steps_per_tick: usize,
+    /// Most mode changes in one tick before the run is stopped (Zeno behaviour).
+    pub max_events_per_tick: usize,
+    /// Speeds beyond this are taken as a runaway, rad/s.
+    pub max_speed: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            tolerance: Tolerance {
+                rtol: 1e-7,
+                atol: 1e-7,
+            },
+            max_step_s: 1.0,
+            max_steps_per_tick: 200_000,
+            max_events_per_tick: 200,
+            max_speed: 1e5,
+        }
+    }
+}
+
+/// Why a plant step could not go on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlantError {
+    /// A state became NaN or infinite, or a speed ran away.
+    NonFinite {
+        time_s: f64,
+        what: String,
+        mode: String,
+    },
+    /// The step size fell below what double precision resolves.
+    StepUnderflow { time_s: f64, mode: String },
+    /// More steps than the budget in one tick.
+    StepBudget { time_s: f64, steps: usize },
+    /// More mode changes than the budget in one tick.
+    Zeno {
+        time_s: f64,
+        events: usize,
+        elements: String,
+    },
+}
+
+impl std::fmt::Display for PlantError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlantError::NonFinite { time_s, what, mode } => {
+                write!(f, "at t = {time_s:.6} s {what} (mode: {mode})")
+            }
+            PlantError::StepUnderflow { time_s, mode } => {
+                write!(
+                    f,
+                    "at t = {time_s:.6} s the step size underflowed (mode: {mode}); the model is too stiff for the tolerance or discontinuous"
+                )
+            }
+            PlantError::StepBudget { time_s, steps } => {
+                write!(
+                    f,
+                    "at t = {time_s:.6} s one tick took more than {steps} integration steps"
+                )
+            }
+            PlantError::Zeno {
+                time_s,
+                events,
+                elements,
+            } => write!(
+                f,
+                "at t = {time_s:.6} s more than {events} mode changes happened within one tick \
+                 (Zeno behaviour) in {elements}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for PlantError {}
+
+/// Where each piece of the plant's state lives in the state vector.
+#[derive(Debug, Clone)]
+struct Layout {
+    n_members: usize,
+    force_states: Vec<std::ops::Range<usize>>,
+    /// (channel, state index) of lagged channels.
+    lagged: Vec<(usize, usize)>,
+    /// Number of states under error control (members, part states, lags).
+    n_controlled: usize,
+    force_source_q: usize,
+    force_loss_q: usize,
+    friction_loss_q: usize,
+}
+
+/// Scratch vectors of the right-hand side.
+#[derive(Debug, Clone)]
+struct Scratch {
+    tau: Vec<f64>,
+    tau_base: Vec<f64>,
+    inputs: Vec<f64>,
+    accel: Vec<f64>,
+    rhs_evals: u64,
+}
+
+/// Counters of the work done, for benchmarks and reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct SolverStats {
+    /// Accepted integration steps.
+    pub steps: u64,
+    /// Rejected integration steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Mode changes.
+    pub mode_changes: u64,
+    /// Distinct modes factored.
+    pub modes_factored: u64,
+}
+
+/// Energy bookkeeping of a run so far, J.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EnergyBalance {
+    /// Work brought in by engines and sources.
+    pub source_work_j: f64,
+    /// Kinetic energy now minus at the start.
+    pub kinetic_change_j: f64,
+    /// Stored (spring, potential) energy now minus at the start.
+    pub stored_change_j: f64,
+    /// Dissipated energy per part name (including `lock_projection`).
+    pub losses_j: Vec<(String, f64)>,
+    /// source − (kinetic change + stored change + losses).
+    pub residual_j: f64,
+    /// |residual| divided by the largest of the source work and the initial kinetic energy.
+    pub relative_residual: f64,
+}
+
+/// The network with its state, integrated from control tick to control tick.
+#[derive(Debug)]
+pub struct Plant {
+    /// The network.
+    pub net: Network,
+    /// The input channels.
+    pub channels: Channels,
+    opts: SolverOptions,
+    layout: Layout,
+    t: f64,
+    y: Vec<f64>,
+    modes: Vec<FrictionMode>,
+    cache: HashMap<LockSet, Arc<ModeMatrices>>,
+    mode: Arc<ModeMatrices>,
+    solver: Dopri5,
+    h: f64,
+    scratch: Scratch,
+    projection_loss_j: f64,
+    initial_kinetic_j: f64,
+    initial_stored_j: f64,
+    stats: SolverStats,
+    y_tmp: Vec<f64>,
+}
+
+const SLIP_TOL: f64 = 1e-6;
+const TIME_TOL: f64 = 1e-10;
+
+/// References the right-hand side needs, split from the mutable parts of the plant.
+struct Rhs<'a> {
+    net: &'a Network,
+    channels: &'a Channels,
+    layout: &'a Layout,
+    modes: &'a [FrictionMode],
+    mode: &'a ModeMatrices,
+}
+
+impl Rhs<'_> {
+    /// Inputs and applied torques (without the mode's friction torques go in `tau_base`).
+    #[inline]
+    fn forces(&self, s: &mut Scratch, t: f64, y: &[f64], dy: &mut [f64]) {
+        let l = self.layout;
+        let n = l.n_members;
+        for (i, c) in self.channels.iter().enumerate() {
+            s.inputs[i] = c.source_value(t);
+        }
+        for &(c, k) in &l.lagged {
+            let lag = self.channels.get(crate::plant::ChannelId(c)).lag_s;
+            dy[k] = (s.inputs[c] - y[k]) / lag;
+            s.inputs[c] = y[k];
+        }
+        s.tau.fill(0.0);
+        let omega = &y[..n];
+        let ctx = EvalCtx {
+            t,
+            omega,
+            inputs: &s.inputs,
+        };
+        for (i, f) in self.net.forces.iter().enumerate() {
+            let r = l.force_states[i].clone();
+            let (state, dstate) = (&y[r.clone()], &mut dy[r]);
+            let p = f.eval(&ctx, state, &mut s.tau, dstate);
+            dy[l.force_source_q + i] = p.source_w;
+            dy[l.force_loss_q + i] = p.loss_w;
+        }
+        s.tau_base.copy_from_slice(&s.tau);
+        for (i, fr) in self.net.frictions.iter().enumerate() {
+            let mut loss = 0.0;
+            if let FrictionMode::Slipping(sign) = self.modes[i] {
+                let slip = fr.slip(omega);
+                let t_fr = sign * fr.law.kinetic_torque(slip.abs(), &s.inputs);
+                s.tau[fr.a] -= t_fr;
+                if let Some(b) = fr.b {
+                    s.tau[b] += t_fr;
+                }
+                loss = t_fr * slip;
+            }
+            dy[l.friction_loss_q + i] = loss;
+        }
+    }
+
+    #[inline]
+    fn eval(&self, s: &mut Scratch, t: f64, y: &[f64], dy: &mut [f64]) {
+        s.rhs_evals += 1;
+        self.forces(s, t, y, dy);
+        self.mode
+            .accelerations(&s.tau, &mut dy[..self.layout.n_members]);
+    }
+}
+
+impl Plant {
+    /// A plant at time 0 with the given initial member speeds; part states start from their own
+    /// initial values and the friction modes are resolved at once.
+    pub fn new(
+        net: Network,
+        channels: Channels,
+        initial_speeds: &[f64],
+        opts: SolverOptions,
+    ) -> Self {
+        let n = net.members.len();
+        let mut force_states = Vec::new();
+        let mut k = n;
+        for f in &net.forces {
+            let c = f.state_names().len();
+            force_states.push(k..k + c);
+            k += c;
+        }
+        let mut lagged = Vec::new();
+        for (i, c) in channels.iter().enumerate() {
+            if c.lag_s > 0.0 {
+                lagged.push((i, k));
+                k += 1;
+            }
+        }
+        let n_controlled = k;
+        let force_source_q = k;
+        let force_loss_q = k + net.forces.len();
+        let friction_loss_q = k + 2 * net.forces.len();
+        let len = friction_loss_q + net.frictions.len();
+        let layout = Layout {
+            n_members: n,
+            force_states,
+            lagged,
+            n_controlled,
+            force_source_q,
+            force_loss_q,
+            friction_loss_q,
+        };
+        let mut y = vec![0.0; len];
+        y[..n].copy_from_slice(initial_speeds);
+        let scratch = Scratch {
+            tau: vec![0.0; n],
+            tau_base: vec![0.0; n],
+            inputs: vec![0.0; channels.len()],
+            accel: vec![0.0; n],
+            rhs_evals: 0,
+        };
+        let mode = Arc::new(ModeMatrices::new(&net, 0));
+        let mut cache = HashMap::new();
+        cache.insert(0, mode.clone());
+        let n_fr = net.frictions.len();
+        let mut plant = Plant {
+            solver: Dopri5::new(len, n_controlled, opts.tolerance),
+            net,
+            channels,
+            opts,
+            layout,
+            t: 0.0,
+            y,
+            modes: vec![FrictionMode::Free; n_fr],
+            cache,
+            mode,
+            h: 1e-4,
+            scratch,
+            projection_loss_j: 0.0,
+            initial_kinetic_j: 0.0,
+            initial_stored_j: 0.0,
+            stats: SolverStats {
+                modes_factored: 1,
+                ..Default::default()
+            },
+            y_tmp: vec![0.0; len],
+        };
+        // Initial speeds must satisfy the rigid couplings; initial part states and lag states.
+        plant.mode.project(&mut plant.y[..n]);
+        for (i, c) in plant.channels.iter().enumerate() {
+            plant.scratch.inputs[i] = c.source_value(0.0);
+        }
+        for &(c, k) in &plant.layout.lagged {
+            plant.y[k] = plant.scratch.inputs[c];
+        }
+        {
+            let ctx = EvalCtx {
+                t: 0.0,
+                omega: &plant.y[..n],
+                inputs: &plant.scratch.inputs,
+            };
+            let mut states = vec![0.0; len];
+            for (i, f) in plant.net.forces.iter().enumerate() {
+                let r = plant.layout.force_states[i].clone();
+                f.initial_state(&ctx, &mut states[r]);
+            }
+            for (i, r) in plant.layout.force_states.iter().enumerate() {
+                let _ = i;
+                plant.y[r.clone()].copy_from_slice(&states[r.clone()]);
+            }
+        }
+        for i in 0..n_fr {
+            let engaged = plant.net.frictions[i].law.engagement(&plant.scratch.inputs) > 0.0;
+            let slip = plant.net.frictions[i].slip(&plant.y[..n]);
+            plant.modes[i] = if plant.net.frictions[i].law.is_one_way() || !engaged {
+                FrictionMode::Free
+            } else {
+                FrictionMode::Slipping(if slip >= 0.0 { 1.0 } else { -1.0 })
+            };
+        }
+        let _ = plant.resolve(None);
+        plant.initial_kinetic_j = plant.net.kinetic_energy(&plant.y[..n]);
+        plant.initial_stored_j = plant.stored_energy();
+        plant.projection_loss_j = 0.0;
+        plant
+    }
+
+    /// Current time, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Member speeds (rad/s, m/s for a body).
+    pub fn speeds(&self) -> &[f64] {
+        &self.y[..self.layout.n_members]
+    }
+
+    /// The whole state vector.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Modes of the friction elements.
+    pub fn modes(&self) -> &[FrictionMode] {
+        &self.modes
+    }
+
+    /// The factored matrices of the current mode.
+    pub fn mode_matrices(&self) -> &ModeMatrices {
+        &self.mode
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> SolverStats {
+        SolverStats {
+            rhs_evals: self.scratch.rhs_evals,
+            ..self.stats
+        }
+    }
+
+    /// Energy dissipated so far by each friction element, J.
+    pub fn friction_energy(&self) -> Vec<f64> {
+        self.y[self.layout.friction_loss_q..].to_vec()
+    }
+
+    /// The matrices of the mode with exactly `locked` locked, factored on first use.
+    pub fn matrices_for(&mut self, locked: LockSet) -> Arc<ModeMatrices> {
+        if let Some(m) = self.cache.get(&locked) {
+            return m.clone();
+        }
+        let m = Arc::new(ModeMatrices::new(&self.net, locked));
+        self.stats.modes_factored += 1;
+        self.cache.insert(locked, m.clone());
+        m
+    }
+
+    fn lock_set(modes: &[FrictionMode]) -> LockSet {
+        modes
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| **m == FrictionMode::Locked)
+            .fold(0, |acc, (i, _)| acc | (1 << i))
+    }
+
+    /// A readable name of the current mode.
+    pub fn mode_name(&self) -> String {
+        let parts: Vec<String> = self
+            .net
+            .frictions
+            .iter()
+            .zip(&self.modes)
+            .map(|(f, m)| {
+                let s = match m {
+                    FrictionMode::Locked => "locked",
+                    FrictionMode::Slipping(s) if *s > 0.0 => "slipping+",
+                    FrictionMode::Slipping(_) => "slipping-",
+                    FrictionMode::Free => "free",
+                };
+                format!("{} {s}", f.name)
+            })
+            .collect();
+        if parts.is_empty() {
+            "no friction elements".into()
+        } else {
+            parts.join(", ")
+        }
+    }
+
+    /// Evaluates the right-hand side at the current state: fills the scratch with inputs, applied
+    /// torques and accelerations.
+    fn evaluate_here(&mut self) {
+        let mut dy = std::mem::take(&mut self.y_tmp);
+        let rhs = Rhs {
+            net: &self.net,
+            channels: &self.channels,
+            layout: &self.layout,
+            modes: &self.modes,
+            mode: &self.mode,
+        };
+        rhs.eval(&mut self.scratch, self.t, &self.y, &mut dy);
+        self.scratch
+            .accel
+            .copy_from_slice(&dy[..self.layout.n_members]);
+        self.y_tmp = dy;
+    }
+
+    fn stored_energy(&self) -> f64 {
+        self.net
+            .forces
+            .iter()
+            .zip(&self.layout.force_states)
+            .map(|(f, r)| f.stored_energy(&self.y[r.clone()]))
+            .sum()
+    }
+
+    /// Lets every force element see the inputs at the start of a tick (dead-time buffers), after
+    /// systems have set the held inputs for the tick; then re-checks the friction modes, since a
+    /// held input may have jumped.
+    pub fn begin_tick(&mut self) -> Vec<PlantEvent> {
+        self.evaluate_here();
+        let n = self.layout.n_members;
+        let ctx = EvalCtx {
+            t: self.t,
+            omega: &self.y[..n],
+            inputs: &self.scratch.inputs,
+        };
+        for f in self.net.forces.iter_mut() {
+            f.on_tick(&ctx);
+        }
+        self.solver.invalidate();
+        self.check_and_resolve()
+    }
+
+    /// Resolves the modes if any element's mode condition is violated at the current state.
+    fn check_and_resolve(&mut self) -> Vec<PlantEvent> {
+        self.evaluate_here();
+        let g = self.guards();
+        let violated = g.iter().position(|&x| x < 0.0);
+        match violated {
+            Some(_) => self.resolve(None),
+            None => Vec::new(),
+        }
+    }
+
+    /// Guard values of every friction element in its current mode, from the scratch (inputs, τ):
+    /// each stays non-negative while the mode holds.
+    fn guards(&self) -> Vec<f64> {
+        let n = self.layout.n_members;
+        let omega = &self.y[..n];
+        guards(&self.net, &self.modes, &self.mode, omega, &self.scratch)
+    }
+
+    /// Integrates from the current time to `t_end` (the end of the tick); inputs held, signals
+    /// evaluated continuously; events located and the mode resolved at each.
+    pub fn step_to(&mut self, t_end: f64) -> Result<Vec<PlantEvent>, PlantError> {
+        let mut events = Vec::new();
+        let mut steps = 0usize;
+        let mut mode_changes = 0usize;
+        self.solver.invalidate();
+        self.evaluate_here();
+        let mut g_start = self.guards();
+        while self.t < t_end {
+            let mut stop = t_end;
+            if let Some(b) = self.channels.next_breakpoint(self.t) {
+                stop = stop.min(b);
+            }
+            let h = self.h.min(stop - self.t).min(self.opts.max_step_s);
+            let h = if stop - self.t - h < 1e-12 * stop.abs().max(1.0) {
+                stop - self.t
+            } else {
+                h
+            };
+            if h <= 1e-14 * self.t.abs().max(1.0) {
+                if stop - self.t <= 1e-12 * stop.abs().max(1.0) {
+                    // Land exactly on the stop (a tick end or a breakpoint).
+                    self.t = stop;
+                    if stop < t_end {
+                        self.solver.invalidate();
+                        events.extend(self.check_and_resolve());
+                        self.evaluate_here();
+                        g_start = self.guards();
+                    }
+                    continue;
+                }
+                return Err(PlantError::StepUnderflow {
+                    time_s: self.t,
+                    mode: self.mode_name(),
+                });
+            }
+            steps += 1;
+            if steps > self.opts.max_steps_per_tick {
+                return Err(PlantError::StepBudget {
+                    time_s: self.t,
+                    steps: self.opts.max_steps_per_tick,
+                });
+            }
+            let outcome = {
+                let rhs = Rhs {
+                    net: &self.net,
+                    channels: &self.channels,
+                    layout: &self.layout,
+                    modes: &self.modes,
+                    mode: &self.mode,
+                };
+                let scratch = &mut self.scratch;
+                let mut f = |t: f64, y: &[f64], dy: &mut [f64]| rhs.eval(scratch, t, y, dy);
+                self.solver.attempt(&mut f, self.t, &self.y, h)
+            };
+            if outcome.error > 1.0 {
+                self.stats.rejected += 1;
+                self.h = outcome.next_h;
+                continue;
+            }
+            // The scratch now holds inputs and torques at the step's end (the last stage).
+            let n = self.layout.n_members;
+            let g_end = guards(
+                &self.net,
+                &self.modes,
+                &self.mode,
+                &self.solver.y_new[..n],
+                &self.scratch,
+            );
+            let crossed: Vec<usize> = (0..g_end.len())
+                .filter(|&i| g_start[i] >= 0.0 && g_end[i] < 0.0)
+                .collect();
+            self.solver.accept(&self.y);
+            self.stats.steps += 1;
+            if crossed.is_empty() {
+                self.y.copy_from_slice(&self.solver.y_new);
+                self.t += h;
+                self.h = outcome.next_h;
+                self.check_finite()?;
+                g_start = g_end;
+                if self.t >= stop && stop < t_end {
+                    self.t = stop;
+                    self.solver.invalidate();
+                    events.extend(self.check_and_resolve());
+                    self.evaluate_here();
+                    g_start = self.guards();
+                }
+                continue;
+            }
+            // Locate the earliest crossing on the dense output.
+            let (t0, _) = self.solver.last_step();
+            let t1 = t0 + h;
+            let mut first = (t1, crossed[0]);
+            for &i in &crossed {
+                let gi0 = g_start[i];
+                let gi1 = g_end[i];
+                // The right end of the bracket: the crossing has just happened there, so the new
+                // mode's conditions hold (an engagement is positive, a slip has reached zero).
+                let (_, root) = roots::locate(|t| self.guard_at(t, i), t0, gi0, t1, gi1, TIME_TOL);
+                if root < first.0 {
+                    first = (root, i);
+                }
+            }
+            let (t_event, element) = first;
+            let mut y_event = std::mem::take(&mut self.y_tmp);
+            self.solver.interpolate(t_event, &mut y_event);
+            self.y.copy_from_slice(&y_event);
+            self.y_tmp = y_event;
+            self.t = t_event;
+            self.check_finite()?;
+            self.evaluate_here();
+            let changed = self.resolve(Some(element));
+            mode_changes += changed.len().max(1);
+            if mode_changes > self.opts.max_events_per_tick {
+                let names: Vec<&str> = changed
+                    .iter()
+                    .map(|e| self.net.frictions[e.element].name.as_str())
+                    .collect();
+                return Err(PlantError::Zeno {
+                    time_s: self.t,
+                    events: self.opts.max_events_per_tick,
+                    elements: if names.is_empty() {
+                        self.net.frictions[element].name.clone()
+                    } else {
+                        names.join(", ")
+                    },
+                });
+            }
+            events.extend(changed);
+            self.h = outcome.next_h.min(h).max(1e-9);
+            self.evaluate_here();
+            g_start = self.guards();
+        }
+        self.t = t_end;
+        Ok(events)
+    }
+
+    fn check_finite(&self) -> Result<(), PlantError> {
+        for (i, v) in self.y[..self.layout.n_controlled].iter().enumerate() {
+            let bad =
+                !v.is_finite() || (i < self.layout.n_members && v.abs() > self.opts.max_speed);
+            if bad {
+                let what = if i < self.layout.n_members {
+                    format!("the speed of member '{}' is {v}", self.net.members[i].name)
+                } else {
+                    format!("state {i} is {v}")
+                };
+                return Err(PlantError::NonFinite {
+                    time_s: self.t,
+                    what,
+                    mode: self.mode_name(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Guard `i` at time `t` inside the last accepted step.
+    fn guard_at(&mut self, t: f64, i: usize) -> f64 {
+        let mut y = std::mem::take(&mut self.y_tmp);
+        self.solver.interpolate(t, &mut y);
+        let mut dy = vec![0.0; y.len()];
+        let rhs = Rhs {
+            net: &self.net,
+            channels: &self.channels,
+            layout: &self.layout,
+            modes: &self.modes,
+            mode: &self.mode,
+        };
+        rhs.eval(&mut self.scratch, t, &y, &mut dy);
+        let g = guards(
+            &self.net,
+            &self.modes,
+            &self.mode,
+            &y[..self.layout.n_members],
+            &self.scratch,
+        )[i];
+        self.y_tmp = y;
+        g
+    }
+
+    /// Finds a consistent mode at the current state (a small complementarity search over the
+    /// elements at zero slip), projects the speeds onto it and returns the mode changes as events.
+    /// `cause` is the element whose guard triggered the search: it is not allowed to go back to
+    /// the mode it just left.
+    fn resolve(&mut self, cause: Option<usize>) -> Vec<PlantEvent> {
+        let n = self.layout.n_members;
+        let nf = self.net.frictions.len();
+        if nf == 0 {
+            return Vec::new();
+        }
+        self.evaluate_here();
+        let omega: Vec<f64> = self.y[..n].to_vec();
+        let inputs = self.scratch.inputs.clone();
+        let tau_base = self.scratch.tau_base.clone();
+        // Options per element.
+        let mut options: Vec<Vec<FrictionMode>> = Vec::with_capacity(nf);
+        for (i, f) in self.net.frictions.iter().enumerate() {
+            let slip = f.slip(&omega);
+            let near = slip.abs() <= SLIP_TOL;
+            let current = self.modes[i];
+            let just_left = |m: FrictionMode| cause == Some(i) && m == current;
+            let mut opts = Vec::new();
+            if f.law.is_one_way() {
+                if near || slip > 0.0 {
+                    if !just_left(FrictionMode::Locked) {
+                        opts.push(FrictionMode::Locked);
+                    }
+                    opts.push(FrictionMode::Free);
+                } else {
+                    opts.push(FrictionMode::Free);
+                }
+            } else if f.law.engagement(&inputs) <= 0.0 {
+                opts.push(FrictionMode::Free);
+            } else if near {
+                if !just_left(FrictionMode::Locked) {
+                    opts.push(FrictionMode::Locked);
+                }
+                for s in [1.0, -1.0] {
+                    if !just_left(FrictionMode::Slipping(s)) {
+                        opts.push(FrictionMode::Slipping(s));
+                    }
+                }
+            } else {
+                opts.push(FrictionMode::Slipping(slip.signum()));
+            }
+            options.push(opts);
+        }
+        let combos: usize = options.iter().map(Vec::len).product();
+        let mut best: Option<(f64, i64, Vec<FrictionMode>)> = None;
+        let mut choice = vec![FrictionMode::Free; nf];
+        let mut accel = vec![0.0; n];
+        let mut tau = vec![0.0; n];
+        for c in 0..combos.min(1 << 14) {
+            let mut k = c;
+            for i in 0..nf {
+                let len = options[i].len();
+                choice[i] = options[i][k % len];
+                k /= len;
+            }
+            let locked = Self::lock_set(&choice);
+            let m = self.matrices_for(locked);
+            tau.copy_from_slice(&tau_base);
+            for (i, f) in self.net.frictions.iter().enumerate() {
+                if let FrictionMode::Slipping(s) = choice[i] {
+                    let t_fr = s * f.law.kinetic_torque(f.slip(&omega).abs(), &inputs);
+                    tau[f.a] -= t_fr;
+                    if let Some(b) = f.b {
+                        tau[b] += t_fr;
+                    }
+                }
+            }
+            m.accelerations(&tau, &mut accel);
+            let mut violation = 0.0;
+            for (i, f) in self.net.frictions.iter().enumerate() {
+                let slip = f.slip(&omega);
+                let rel_acc = f.slip(&accel);
+                let scale_t = 1e-9 * (1.0 + tau_base.iter().map(|x| x.abs()).fold(0.0, f64::max));
+                let scale_a = 1e-9 * (1.0 + accel.iter().map(|x| x.abs()).fold(0.0, f64::max));
+                match choice[i] {
+                    FrictionMode::Locked => {
+                        let lam = m.lock_torque(i, &tau).unwrap_or(0.0);
+                        if f.law.is_one_way() {
+                            violation += (lam - scale_t).max(0.0);
+                        } else {
+                            let cap = f.law.static_capacity(&inputs);
+                            violation += (lam.abs() - cap - scale_t).max(0.0);
+                        }
+                    }
+                    FrictionMode::Slipping(s) if slip.abs() <= SLIP_TOL => {
+                        violation += (-(s * rel_acc) - scale_a).max(0.0);
+                    }
+                    FrictionMode::Free if f.law.is_one_way() && slip.abs() <= SLIP_TOL => {
+                        violation += (rel_acc - scale_a).max(0.0);
+                    }
+                    _ => {}
+                }
+                if m.dof == 0 || !m.frozen.is_empty() {
+                    violation += 1e30;
+                }
+            }
+            // Prefer valid modes, then more locked elements, then the current modes.
+            let same = choice
+                .iter()
+                .zip(&self.modes)
+                .filter(|(a, b)| a == b)
+                .count() as i64;
+            let score = locked.count_ones() as i64 * 1000 + same;
+            let better = match &best {
+                None => true,
+                Some((v, s, _)) => {
+                    let valid = violation == 0.0;
+                    let best_valid = *v == 0.0;
+                    (valid && !best_valid)
+                        || (valid == best_valid
+                            && (if valid { score > *s } else { violation < *v }))
+                }
+            };
+            if better {
+                best = Some((violation, score, choice.clone()));
+            }
+        }
+        let new_modes = best.map(|b| b.2).unwrap_or_else(|| self.modes.clone());
+        let old_locked = Self::lock_set(&self.modes);
+        let new_locked = Self::lock_set(&new_modes);
+        let energy = self.friction_energy();
+        let mut events = Vec::new();
+        for i in 0..nf {
+            let (old, new) = (self.modes[i], new_modes[i]);
+            if old == new {
+                continue;
+            }
+            let one_way = self.net.frictions[i].law.is_one_way();
+            let kinds: &[PlantEventKind] = match (old, new) {
+                (FrictionMode::Free, FrictionMode::Locked) if one_way => &[PlantEventKind::Lock],
+                (FrictionMode::Free, FrictionMode::Locked) => {
+                    &[PlantEventKind::Engage, PlantEventKind::Lock]
+                }
+                (FrictionMode::Free, FrictionMode::Slipping(_)) => &[PlantEventKind::Engage],
+                (FrictionMode::Slipping(_), FrictionMode::Locked) => &[PlantEventKind::Lock],
+                (FrictionMode::Locked, FrictionMode::Free) if one_way => &[PlantEventKind::Overrun],
+                (FrictionMode::Locked, FrictionMode::Free) => {
+                    &[PlantEventKind::BreakLoose, PlantEventKind::Release]
+                }
+                (FrictionMode::Locked, FrictionMode::Slipping(_)) => &[PlantEventKind::BreakLoose],
+                (FrictionMode::Slipping(_), FrictionMode::Free) => &[PlantEventKind::Release],
+                (FrictionMode::Slipping(_), FrictionMode::Slipping(_)) => {
+                    &[PlantEventKind::SlipReversal]
+                }
+                _ => &[],
+            };
+            for &kind in kinds {
+                events.push(PlantEvent {
+                    time_s: self.t,
+                    kind,
+                    element: i,
+                    friction_energy_j: energy.clone(),
+                });
+            }
+        }
+        if new_locked != old_locked || new_modes != self.modes {
+            self.stats.mode_changes += 1;
+        }
+        self.modes = new_modes;
+        self.mode = self.matrices_for(new_locked);
+        if new_locked & !old_locked != 0 {
+            let before = self.net.kinetic_energy(&self.y[..n]);
+            self.mode.project(&mut self.y[..n]);
+            let after = self.net.kinetic_energy(&self.y[..n]);
+            self.projection_loss_j += before - after;
+        }
+        self.solver.invalidate();
+        events
+    }
+
+    /// Accelerations, applied torques and inputs at the current state.
+    pub fn probe(&mut self) -> Probe<'_> {
+        self.evaluate_here();
+        Probe { plant: self }
+    }
+
+    /// The energy balance so far.
+    pub fn energy_balance(&self) -> EnergyBalance {
+        let l = &self.layout;
+        let source: f64 = self.y[l.force_source_q..l.force_source_q + self.net.forces.len()]
+            .iter()
+            .sum();
+        let mut losses: Vec<(String, f64)> = Vec::new();
+        for (i, f) in self.net.forces.iter().enumerate() {
+            let e = self.y[l.force_loss_q + i];
+            if e != 0.0 {
+                losses.push((f.name().to_string(), e));
+            }
+        }
+        for (i, f) in self.net.frictions.iter().enumerate() {
+            losses.push((f.name.clone(), self.y[l.friction_loss_q + i]));
+        }
+        losses.push(("lock_projection".into(), self.projection_loss_j));
+        let kinetic_change =
+            self.net.kinetic_energy(&self.y[..l.n_members]) - self.initial_kinetic_j;
+        let stored_change = self.stored_energy() - self.initial_stored_j;
+        let loss_sum: f64 = losses.iter().map(|l| l.1).sum();
+        let residual = source - (kinetic_change + stored_change + loss_sum);
+        let scale = source.abs().max(self.initial_kinetic_j).max(1e-300);
+        EnergyBalance {
+            source_work_j: source,
+            kinetic_change_j: kinetic_change,
+            stored_change_j: stored_change,
+            losses_j: losses,
+            residual_j: residual,
+            relative_residual: residual.abs() / scale,
+        }
+    }
+
+    /// Names of the outputs [`Probe::outputs`] writes, with units: force-element outputs, then
+    /// per friction element its transmitted torque and slip.
+    pub fn output_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self
+            .net
+            .forces
+            .iter()
+            .flat_map(|f| f.output_names())
+            .collect();
+        for f in &self.net.frictions {
+            names.push(format!("{}_torque_Nm", f.name));
+            names.push(format!("{}_slip_rad_s", f.name));
+        }
+        names
+    }
+}
+
+/// A view of the plant evaluated at its current state.
+pub struct Probe<'a> {
+    plant: &'a Plant,
+}
+
+impl Probe<'_> {
+    /// Member accelerations (rad/s², m/s² for a body).
+    pub fn accelerations(&self) -> &[f64] {
+        &self.plant.scratch.accel
+    }
+
+    /// Member speeds.
+    pub fn plant_speeds(&self) -> &[f64] {
+        self.plant.speeds()
+    }
+
+    /// Values of the input channels.
+    pub fn inputs(&self) -> &[f64] {
+        &self.plant.scratch.inputs
+    }
+
+    /// Torque that friction element `i` transmits from its member a to member b, N·m.
+    pub fn friction_torque(&self, i: usize) -> f64 {
+        let p = self.plant;
+        let f = &p.net.frictions[i];
+        match p.modes[i] {
+            FrictionMode::Locked => -p.mode.lock_torque(i, &p.scratch.tau).unwrap_or(0.0),
+            FrictionMode::Slipping(s) => {
+                s * f
+                    .law
+                    .kinetic_torque(f.slip(p.speeds()).abs(), &p.scratch.inputs)
+            }
+            FrictionMode::Free => 0.0,
+        }
+    }
+
+    /// Writes the outputs named by [`Plant::output_names`].
+    pub fn outputs(&self, out: &mut Vec<f64>) {
+        let p = self.plant;
+        let n = p.layout.n_members;
+        let ctx = EvalCtx {
+            t: p.t,
+            omega: &p.y[..n],
+            inputs: &p.scratch.inputs,
+        };
+        for (i, f) in p.net.forces.iter().enumerate() {
+            let k = f.output_names().len();
+            let start = out.len();
+            out.resize(start + k, 0.0);
+            f.observe(
+                &ctx,
+                &p.y[p.layout.force_states[i].clone()],
+                &mut out[start..],
+            );
+        }
+        for (i, f) in p.net.frictions.iter().enumerate() {
+            out.push(self.friction_torque(i));
+            out.push(f.slip(p.speeds()));
+        }
+    }
+}
+
+/// Guard values (see [`Plant::guards`]) from speeds and an evaluated scratch.
+fn guards(
+    net: &Network,
+    modes: &[FrictionMode],
+    mode: &ModeMatrices,
+    omega: &[f64],
+    s: &Scratch,
+) -> Vec<f64> {
+    net.frictions
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let one_way = matches!(f.law, FrictionLaw::OneWay);
+            match modes[i] {
+                FrictionMode::Locked => {
+                    let lam = mode.lock_torque(i, &s.tau).unwrap_or(0.0);
+                    if one_way {
+                        // Carried torque −λ must stay ≥ 0 (small slack against round-off).
+                        -lam + 1e-9
+                    } else {
+                        f.law.static_capacity(&s.inputs) - lam.abs() + 1e-9
+                    }
+                }
+                FrictionMode::Slipping(sign) => {
+                    let slip_guard = sign * f.slip(omega);
+                    let engaged = f.law.engagement(&s.inputs);
+                    slip_guard.min(engaged)
+                }
+                FrictionMode::Free => {
+                    if one_way {
+                        -f.slip(omega)
+                    } else {
+                        -f.law.engagement(&s.inputs)
+                    }
+                }
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,124 @@
+//! The structure of a drivetrain network: members with inertia, rigid couplings as linear speed
+//! constraints, friction elements and force elements.
+
+use crate::plant::{ForceElement, FrictionElement};
+
+/// A body with one speed: a rotating member (inertia in kg·m², speed in rad/s) or the translating
+/// vehicle body (mass in kg, speed in m/s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Member {
+    /// Name in the scene; the trace column is `<name>_speed_rad_s`.
+    pub name: String,
+    /// Inertia, kg·m² (or mass, kg, for a translating body).
+    pub inertia: f64,
+    /// True for a translating body (speed in m/s).
+    pub translating: bool,
+}
+
+/// A rigid coupling: the linear speed constraint `Σ coefficient·ω_member = 0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// Name of the part it comes from.
+    pub name: String,
+    /// Sparse row: (member index, coefficient).
+    pub terms: Vec<(usize, f64)>,
+}
+
+impl Constraint {
+    /// Ideal gear: `ω_a = ratio · ω_b`.
+    pub fn gear(name: &str, a: usize, b: usize, ratio: f64) -> Self {
+        Constraint {
+            name: name.into(),
+            terms: vec![(a, 1.0), (b, -ratio)],
+        }
+    }
+
+    /// Simple planetary set, Willis equation `Z_s·ω_s + Z_r·ω_r = (Z_s + Z_r)·ω_c`.
+    pub fn planetary(
+        name: &str,
+        sun: usize,
+        ring: usize,
+        carrier: usize,
+        z_sun: f64,
+        z_ring: f64,
+    ) -> Self {
+        Constraint {
+            name: name.into(),
+            terms: vec![(sun, z_sun), (ring, z_ring), (carrier, -(z_sun + z_ring))],
+        }
+    }
+
+    /// A member held to the housing: `ω = 0`.
+    pub fn ground(name: &str, member: usize) -> Self {
+        Constraint {
+            name: name.into(),
+            terms: vec![(member, 1.0)],
+        }
+    }
+}
+
+/// A whole network: what the mode logic and the integrator work on.
+#[derive(Debug, Default)]
+pub struct Network {
+    /// Members, in state order.
+    pub members: Vec<Member>,
+    /// Rigid couplings that hold in every mode.
+    pub constraints: Vec<Constraint>,
+    /// Clutches, brakes and one-way clutches.
+    pub frictions: Vec<FrictionElement>,
+    /// Everything else that exerts torque.
+    pub forces: Vec<Box<dyn ForceElement>>,
+}
+
+impl Network {
+    /// Index of the member with this name.
+    pub fn member(&self, name: &str) -> Option<usize> {
+        self.members.iter().position(|m| m.name == name)
+    }
+
+    /// Index of the friction element with this name.
+    pub fn friction(&self, name: &str) -> Option<usize> {
+        self.frictions.iter().position(|f| f.name == name)
+    }
+
+    /// Index of the force element with this name.
+    pub fn force(&self, name: &str) -> Option<usize> {
+        self.forces.iter().position(|f| f.name() == name)
+    }
+
+    /// Kinetic energy ½ Σ I ω² (½ m v² for a body), J.
+    pub fn kinetic_energy(&self, omega: &[f64]) -> f64 {
+        self.members
+            .iter()
+            .zip(omega)
+            .map(|(m, w)| 0.5 * m.inertia * w * w)
+            .sum()
+    }
+
+    /// Names of members that no coupling, friction element or force element touches.
+    pub fn unconnected_members(&self) -> Vec<&str> {
+        let mut touched = vec![false; self.members.len()];
+        for c in &self.constraints {
+            for &(m, _) in &c.terms {
+                touched[m] = true;
+            }
+        }
+        for f in &self.frictions {
+            touched[f.a] = true;
+            if let Some(b) = f.b {
+                touched[b] = true;
+            }
+        }
+        for f in &self.forces {
+            for m in f.members() {
+                touched[m] = true;
+            }
+        }
+        self.members
+            .iter()
+            .zip(touched)
+            .filter(|(_, t)| !t)
+            .map(|(m, _)| m.name.as_str())
+            .collect()
+    }
+}

@@ -1,0 +1,72 @@
+//! The interface of a force element: a part that turns the state into generalized torques on the
+//! members it touches (engine, converter, shaft, tyre, loads). Plugin crates implement it too.
+
+use super::channels::ChannelId;
+
+/// What a force element sees when it is evaluated.
+#[derive(Debug, Clone, Copy)]
+pub struct EvalCtx<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// Speeds of all members: rad/s for rotating members, m/s for a translating body.
+    pub omega: &'a [f64],
+    /// Values of all input channels at `t`, indexed by [`ChannelId`].
+    pub inputs: &'a [f64],
+}
+
+impl EvalCtx<'_> {
+    /// The value of one input channel.
+    #[inline]
+    pub fn input(&self, id: ChannelId) -> f64 {
+        self.inputs[id.0]
+    }
+}
+
+/// Power flows of one element at one instant, W. For every element
+/// `Σ τ_i·ω_i + d(stored energy)/dt = source_w − loss_w`: that identity is what the energy balance
+/// of a run adds up.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Power {
+    /// Power brought into the system (combustion, a driving torque source).
+    pub source_w: f64,
+    /// Power dissipated (friction, slip, damping, drag).
+    pub loss_w: f64,
+}
+
+/// A part that exerts torques (or forces) on members as a function of time, speeds, inputs and its
+/// own continuous states.
+pub trait ForceElement: Send + Sync + std::fmt::Debug {
+    /// The part's name in the scene.
+    fn name(&self) -> &str;
+
+    /// The members it acts on (used to check that every member is connected).
+    fn members(&self) -> Vec<usize>;
+
+    /// Names of its continuous states (their count is the state length handed to `eval`).
+    fn state_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Initial values of its states, given the initial speeds and inputs.
+    fn initial_state(&self, _ctx: &EvalCtx, _out: &mut [f64]) {}
+
+    /// Adds its torques to `tau`, writes its state derivatives to `dstate`, returns its power.
+    fn eval(&self, ctx: &EvalCtx, state: &[f64], tau: &mut [f64], dstate: &mut [f64]) -> Power;
+
+    /// Energy stored in its states (spring energy, potential energy), J.
+    fn stored_energy(&self, _state: &[f64]) -> f64 {
+        0.0
+    }
+
+    /// Called once per control tick before the plant step, with the inputs and speeds at the tick
+    /// (dead-time buffers and tick-rate controllers inside a part live here).
+    fn on_tick(&mut self, _ctx: &EvalCtx) {}
+
+    /// Names of the quantities it reports to the trace, with units (`engine_torque_Nm`).
+    fn output_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Writes the reported quantities, in the order of `output_names`.
+    fn observe(&self, _ctx: &EvalCtx, _state: &[f64], _out: &mut [f64]) {}
+}

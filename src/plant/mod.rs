@@ -1,0 +1,17 @@
+//! Part models (thesis ch. 3): the force elements and friction laws a network is built from,
+//! the input channels that drive them and the signals that drive the channels.
+
+pub mod channels;
+pub mod converter;
+pub mod engine;
+pub mod force;
+pub mod friction;
+pub mod shaft;
+pub mod signal;
+pub mod sources;
+pub mod tyre;
+
+pub use channels::{Channel, ChannelId, ChannelSource, Channels};
+pub use force::{EvalCtx, ForceElement, Power};
+pub use friction::{FrictionElement, FrictionLaw};
+pub use signal::Signal;

@@ -1,0 +1,11 @@
+//! Scenes: the RON schema, loading with positioned errors, validation and building the network.
+
+pub mod build;
+pub mod error;
+pub mod load;
+pub mod schema;
+
+pub use build::BuiltScene;
+pub use error::SceneError;
+pub use load::{load_file, load_str, parse, rebuild};
+pub use schema::Scene;

@@ -1,0 +1,168 @@
+//! The systems of one tick, in schedule order.
+
+use super::resources::*;
+use crate::shift::phase::ActiveShift;
+use crate::shift::{ShiftCommand, ShiftPlan, ShiftState, actuator};
+use bevy_ecs::prelude::*;
+
+/// Reads the sensors at the start of the tick.
+pub fn read_sensors(
+    plant: Res<PlantRes>,
+    mut sensors: ResMut<Sensors>,
+    tx: Option<Res<TransmissionIo>>,
+) {
+    let Some(tx) = tx else { return };
+    sensors.output_speed = plant.0.speeds()[tx.output];
+    sensors.throttle = plant
+        .0
+        .channels
+        .get(tx.throttle)
+        .source_value(plant.0.time());
+}
+
+/// Which member and channel the shift logic reads.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct TransmissionIo {
+    /// Output-shaft member.
+    pub output: usize,
+    /// Throttle channel.
+    pub throttle: crate::plant::ChannelId,
+}
+
+/// The shift schedule: commands a shift out of the current gear when it is due.
+pub fn shift_schedule(
+    clock: Res<Clock>,
+    sensors: Res<Sensors>,
+    mut state: ResMut<ShiftState>,
+    plant: Res<PlantRes>,
+    shifts: Query<(Entity, &ShiftPlan)>,
+    mut commands: MessageWriter<ShiftCommand>,
+) {
+    if state.active.is_some() {
+        return;
+    }
+    let t = clock.now();
+    for (entity, plan) in &shifts {
+        if plan.from == state.gear && plan.due(sensors.throttle, sensors.output_speed) {
+            let active = ActiveShift {
+                shift: entity,
+                to: plan.to.clone(),
+                off_going: plan.off_going,
+                on_coming: plan.on_coming,
+                commanded_s: t,
+            };
+            state.command(active, &plant.0.friction_energy());
+            commands.write(ShiftCommand {
+                shift: entity,
+                time_s: t,
+            });
+            break;
+        }
+    }
+}
+
+/// Open-loop actuators: start the profile of each commanded shift.
+pub fn open_loop_actuators(
+    mut commands: MessageReader<ShiftCommand>,
+    shifts: Query<&ShiftPlan>,
+    mut plant: ResMut<PlantRes>,
+) {
+    for c in commands.read() {
+        if let Ok(plan) = shifts.get(c.shift) {
+            actuator::start_open_loop(plan, &mut plant.0.channels, c.time_s);
+        }
+    }
+}
+
+/// Integrates the plant over the tick and publishes its events.
+pub fn step_plant(
+    mut clock: ResMut<Clock>,
+    mut plant: ResMut<PlantRes>,
+    mut status: ResMut<RunStatus>,
+    mut out: MessageWriter<NetworkEvent>,
+    mut log: ResMut<EventLog>,
+) {
+    if status.error.is_some() {
+        return;
+    }
+    let t_end = (clock.tick + 1) as f64 * clock.tick_s;
+    let p = &mut plant.0;
+    let mut events = p.begin_tick();
+    match p.step_to(t_end) {
+        Ok(more) => events.extend(more),
+        Err(e) => status.error = Some(e.to_string()),
+    }
+    for e in events {
+        log.0.push(LoggedEvent {
+            time_s: e.time_s,
+            kind: e.kind,
+            element: p.net.frictions[e.element].name.clone(),
+        });
+        out.write(NetworkEvent(e));
+    }
+    clock.tick += 1;
+}
+
+/// Follows the network's events through the shift phases.
+pub fn track_phases(mut events: MessageReader<NetworkEvent>, state: Option<ResMut<ShiftState>>) {
+    let Some(mut state) = state else {
+        events.clear();
+        return;
+    };
+    for e in events.read() {
+        state.on_event(&e.0);
+    }
+}
+
+/// Records a trace row every `every` ticks.
+pub fn record(
+    clock: Res<Clock>,
+    mut plant: ResMut<PlantRes>,
+    mut rec: ResMut<Recorder>,
+    state: Option<Res<ShiftState>>,
+) {
+    if clock.tick % rec.every != 0 {
+        return;
+    }
+    let phase = state
+        .as_ref()
+        .map_or("none", |s| s.phase.name())
+        .to_string();
+    record_row(&mut plant.0, &mut rec, &phase);
+}
+
+/// Appends the row of the plant's current state to the recorder.
+pub fn record_row(plant: &mut crate::network::Plant, rec: &mut Recorder, phase: &str) {
+    const TO_RPM: f64 = 30.0 / std::f64::consts::PI;
+    let t = plant.time();
+    let probe = plant.probe();
+    let rec = &mut *rec;
+    rec.row.clear();
+    rec.outputs.clear();
+    rec.row.push(t);
+    rec.row.extend_from_slice(probe.plant_speeds());
+    rec.row.extend_from_slice(probe.inputs());
+    probe.outputs(&mut rec.outputs);
+    rec.row.extend_from_slice(&rec.outputs);
+    let speeds = probe.plant_speeds();
+    for m in [rec.engine, rec.turbine, rec.output].into_iter().flatten() {
+        rec.row.push(speeds[m] * TO_RPM);
+    }
+    if let Some(o) = rec.output_torque {
+        rec.row.push(rec.outputs[o]);
+    }
+    if let Some(v) = rec.vehicle {
+        let a = probe.accelerations()[v];
+        let jerk = match rec.previous_accel {
+            Some((t0, a0)) if t > t0 => (a - a0) / (t - t0),
+            _ => 0.0,
+        };
+        rec.previous_accel = Some((t, a));
+        rec.row.push(speeds[v]);
+        rec.row.push(a);
+        rec.row.push(jerk);
+    }
+    let row = std::mem::take(&mut rec.row);
+    rec.trace.push_row(&row, phase);
+    rec.row = row;
+}

@@ -1,0 +1,347 @@
+//! Building the world of a scene and running it.
+
+use super::resources::*;
+use super::systems::{self, TransmissionIo};
+use crate::math::Table1;
+use crate::network::{EnergyBalance, Plant, SolverStats};
+use crate::output::Trace;
+use crate::scene::{BuiltScene, Scene, SceneError};
+use crate::shift::schedule::OpenLoopProfile;
+use crate::shift::{ShiftCommand, ShiftPlan, ShiftState};
+use bevy_ecs::message::{MessageRegistry, message_update_system};
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::SingleThreadedExecutor;
+
+/// The stages of a tick, in order.
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub enum TickSet {
+    /// Message buffers turn over.
+    Messages,
+    /// Sensors are read.
+    Sensors,
+    /// Shift schedule and phase logic issue commands.
+    ShiftLogic,
+    /// Controllers compute their outputs (the closed-loop controllers of plugins and ch. 4).
+    Control,
+    /// Actuators turn commands into channel values.
+    Actuators,
+    /// The plant integrates over the tick.
+    Plant,
+    /// The phase machine follows the plant's events.
+    Phases,
+    /// Metrics and recorders.
+    Record,
+}
+
+/// One simulation: a World and its schedule.
+pub struct Simulation {
+    /// The world: resources, part entities, shift entities.
+    pub world: World,
+    /// The per-tick schedule.
+    pub schedule: Schedule,
+}
+
+/// What a finished (or stopped) run leaves.
+#[derive(Debug)]
+pub struct RunResult {
+    /// The recorded trace.
+    pub trace: Trace,
+    /// Events of the network.
+    pub events: Vec<LoggedEvent>,
+    /// Shift logic state at the end (phases, commands), if the scene has a transmission.
+    pub shift: Option<ShiftState>,
+    /// Energy bookkeeping.
+    pub energy: EnergyBalance,
+    /// Solver work.
+    pub stats: SolverStats,
+    /// Why the run stopped early, if it did.
+    pub error: Option<String>,
+    /// Names of the friction elements (indices of the energies in `shift.boundaries`).
+    pub friction_names: Vec<String>,
+    /// Simulated end time, s.
+    pub end_time_s: f64,
+}
+
+const RPM: f64 = std::f64::consts::PI / 30.0;
+
+impl Simulation {
+    /// Builds the world of a loaded scene.
+    pub fn new(scene: &Scene, built: BuiltScene) -> Result<Self, SceneError> {
+        let mut world = World::new();
+        MessageRegistry::register_message::<NetworkEvent>(&mut world);
+        MessageRegistry::register_message::<ShiftCommand>(&mut world);
+        let net = &built.network;
+        for (i, m) in net.members.iter().enumerate() {
+            world.spawn((PartName(m.name.clone()), PartHandle::Member(i)));
+        }
+        for (i, f) in net.forces.iter().enumerate() {
+            world.spawn((PartName(f.name().to_string()), PartHandle::Force(i)));
+        }
+        for (i, f) in net.frictions.iter().enumerate() {
+            world.spawn((PartName(f.name.clone()), PartHandle::Friction(i)));
+        }
+        let err = |item: &str, msg: String| SceneError {
+            file: format!("<{}>", scene.name),
+            line: 0,
+            column: 0,
+            field: item.to_string(),
+            message: msg,
+        };
+        if let Some(tx) = &scene.transmission {
+            let output = net
+                .member(&tx.output)
+                .ok_or_else(|| err("transmission.output", format!("no member `{}`", tx.output)))?;
+            let throttle = built.channels.find(&tx.throttle).ok_or_else(|| {
+                err(
+                    "transmission.throttle",
+                    format!("no channel `{}`", tx.throttle),
+                )
+            })?;
+            if !tx.gears.iter().any(|g| g.name == tx.initial_gear) {
+                return Err(err(
+                    "transmission.initial_gear",
+                    format!("no gear `{}`", tx.initial_gear),
+                ));
+            }
+            for g in &tx.gears {
+                for a in &g.applied {
+                    net.friction(a).ok_or_else(|| {
+                        err(
+                            "transmission.gears",
+                            format!(
+                                "gear `{}` applies `{a}`, which is no friction element",
+                                g.name
+                            ),
+                        )
+                    })?;
+                }
+            }
+            for s in &tx.shifts {
+                for gear in [&s.from, &s.to] {
+                    if !tx.gears.iter().any(|g| &g.name == gear) {
+                        return Err(err("transmission.shifts", format!("no gear `{gear}`")));
+                    }
+                }
+                let off = net.friction(&s.off_going).ok_or_else(|| {
+                    err(
+                        "transmission.shifts.off_going",
+                        format!("no friction element `{}`", s.off_going),
+                    )
+                })?;
+                let on = net.friction(&s.on_coming).ok_or_else(|| {
+                    err(
+                        "transmission.shifts.on_coming",
+                        format!("no friction element `{}`", s.on_coming),
+                    )
+                })?;
+                let points: Vec<(f64, f64)> = s
+                    .schedule_rpm_vs_throttle
+                    .iter()
+                    .map(|&(thr, rpm)| (thr, rpm * RPM))
+                    .collect();
+                let schedule = Table1::new(&points).map_err(|e| {
+                    err(
+                        "transmission.shifts.schedule_rpm_vs_throttle",
+                        e.to_string(),
+                    )
+                })?;
+                let crate::scene::schema::ActuatorSpec::OpenLoop { channel, profile } = &s.actuator;
+                let channel = built.channels.find(channel).ok_or_else(|| {
+                    err(
+                        "transmission.shifts.actuator.channel",
+                        format!("no channel `{channel}`"),
+                    )
+                })?;
+                profile
+                    .validate()
+                    .map_err(|m| err("transmission.shifts.actuator.profile", m))?;
+                world.spawn(ShiftPlan {
+                    from: s.from.clone(),
+                    to: s.to.clone(),
+                    off_going: off,
+                    on_coming: on,
+                    schedule,
+                    actuator: OpenLoopProfile {
+                        channel,
+                        profile: profile.clone(),
+                    },
+                });
+            }
+            world.insert_resource(TransmissionIo { output, throttle });
+            world.insert_resource(ShiftState::new(&tx.initial_gear));
+        }
+        let sensors = &scene.sensors;
+        let find_member =
+            |field: &str, name: &Option<String>| -> Result<Option<usize>, SceneError> {
+                name.as_ref()
+                    .map(|n| {
+                        net.member(n)
+                            .ok_or_else(|| err(field, format!("no member `{n}`")))
+                    })
+                    .transpose()
+            };
+        let engine = find_member("sensors.engine", &sensors.engine)?;
+        let turbine = find_member("sensors.turbine", &sensors.turbine)?;
+        let output = find_member("sensors.output", &sensors.output)?;
+        let vehicle = find_member("sensors.vehicle", &sensors.vehicle)?;
+
+        let plant = Plant::new(
+            built.network,
+            built.channels,
+            &built.initial_speeds,
+            built.solver,
+        );
+        let output_names = plant.output_names();
+        let output_torque = match &sensors.output_torque {
+            Some(part) => {
+                let col = format!("{part}_torque_Nm");
+                Some(output_names.iter().position(|n| *n == col).ok_or_else(|| {
+                    err(
+                        "sensors.output_torque",
+                        format!("part `{part}` reports no torque"),
+                    )
+                })?)
+            }
+            None => None,
+        };
+        let mut names: Vec<String> = vec!["time_s".into()];
+        for m in &plant.net.members {
+            names.push(if m.translating {
+                format!("{}_speed_m_s", m.name)
+            } else {
+                format!("{}_speed_rad_s", m.name)
+            });
+        }
+        names.extend(plant.channels.iter().map(|c| c.name.clone()));
+        names.extend(output_names.iter().cloned());
+        for (flag, n) in [
+            (engine, "engine_speed_rpm"),
+            (turbine, "turbine_speed_rpm"),
+            (output, "output_speed_rpm"),
+        ] {
+            if flag.is_some() {
+                names.push(n.into());
+            }
+        }
+        if output_torque.is_some() {
+            names.push("output_torque_Nm".into());
+        }
+        if vehicle.is_some() {
+            names.extend(["vehicle_speed_m_s", "accel_m_s2", "jerk_m_s3"].map(String::from));
+        }
+        let clock = Clock {
+            tick: 0,
+            tick_s: built.tick_s,
+            duration_s: built.duration_s,
+        };
+        world.insert_resource(Recorder {
+            trace: Trace::new(names),
+            every: built.record_every as u64,
+            engine,
+            turbine,
+            output,
+            output_torque,
+            vehicle,
+            previous_accel: None,
+            row: Vec::new(),
+            outputs: Vec::new(),
+        });
+        world.insert_resource(PlantRes(plant));
+        world.insert_resource(clock);
+        world.insert_resource(Sensors::default());
+        world.insert_resource(EventLog::default());
+        world.insert_resource(RunStatus::default());
+
+        let mut schedule = Schedule::default();
+        schedule.set_executor(SingleThreadedExecutor::new());
+        schedule.configure_sets(
+            (
+                TickSet::Messages,
+                TickSet::Sensors,
+                TickSet::ShiftLogic,
+                TickSet::Control,
+                TickSet::Actuators,
+                TickSet::Plant,
+                TickSet::Phases,
+                TickSet::Record,
+            )
+                .chain(),
+        );
+        schedule.add_systems((
+            message_update_system.in_set(TickSet::Messages),
+            systems::read_sensors.in_set(TickSet::Sensors),
+            systems::shift_schedule.in_set(TickSet::ShiftLogic),
+            systems::open_loop_actuators.in_set(TickSet::Actuators),
+            systems::step_plant.in_set(TickSet::Plant),
+            systems::track_phases.in_set(TickSet::Phases),
+            systems::record.in_set(TickSet::Record),
+        ));
+        let mut sim = Simulation { world, schedule };
+        // The first row: the state at t = 0.
+        sim.world.resource_scope(|world, mut rec: Mut<Recorder>| {
+            let phase = world
+                .get_resource::<ShiftState>()
+                .map_or("none".to_string(), |s| s.phase.name().to_string());
+            let mut plant = world.resource_mut::<PlantRes>();
+            systems::record_row(&mut plant.0, &mut rec, &phase);
+        });
+        Ok(sim)
+    }
+
+    /// Loads a scene file and builds its world.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, SceneError> {
+        let (scene, built) = crate::scene::load_file(path)?;
+        Simulation::new(&scene, built)
+    }
+
+    /// Runs one tick of the schedule.
+    pub fn tick(&mut self) {
+        self.schedule.run(&mut self.world);
+    }
+
+    /// Runs to the end of the scene (or until the plant fails) and hands back the results.
+    pub fn run(mut self) -> RunResult {
+        let total = self.world.resource::<Clock>().total_ticks();
+        for _ in 0..total {
+            self.tick();
+            if self.world.resource::<RunStatus>().error.is_some() {
+                break;
+            }
+        }
+        self.finish()
+    }
+
+    /// Ends the run where it is and collects the results.
+    pub fn finish(mut self) -> RunResult {
+        let PlantRes(plant) = self
+            .world
+            .remove_resource::<PlantRes>()
+            .expect("plant resource");
+        let end = plant.time();
+        let mut shift = self.world.remove_resource::<ShiftState>();
+        if let Some(s) = shift.as_mut() {
+            s.finish(end);
+        }
+        let rec = self
+            .world
+            .remove_resource::<Recorder>()
+            .expect("recorder resource");
+        RunResult {
+            trace: rec.trace,
+            events: self
+                .world
+                .remove_resource::<EventLog>()
+                .unwrap_or_default()
+                .0,
+            shift,
+            energy: plant.energy_balance(),
+            stats: plant.stats(),
+            error: self
+                .world
+                .remove_resource::<RunStatus>()
+                .and_then(|s| s.error),
+            friction_names: plant.net.frictions.iter().map(|f| f.name.clone()).collect(),
+            end_time_s: end,
+        }
+    }
+}

@@ -1,8 +1,8 @@
 //! Root location of an event function on an interval (the Illinois variant of regula falsi).
 
-/// Finds t in `[a, b]` with `g(t) = 0`, given `ga = g(a)` and `gb = g(b)` of opposite signs (or `gb`
-/// zero). Returns the final bracket `(a, b)`, narrower than `t_tol`: `g(a)` still has the sign of
-/// `ga`, `g(b)` the other one (or is zero).
+/// Finds where `g` turns negative in `[a, b]`, given `ga = g(a) >= 0` and `gb = g(b) < 0`. Returns
+/// the final bracket `(a, b)`, narrower than `t_tol`, with `g(a) >= 0` and `g(b) < 0`; a `g` that
+/// jumps (a step input) is bracketed just as well as one that crosses smoothly.
 pub fn locate<G: FnMut(f64) -> f64>(
     mut g: G,
     mut a: f64,
@@ -17,11 +17,14 @@ pub fn locate<G: FnMut(f64) -> f64>(
             break;
         }
         let mut t = (a * gb - b * ga) / (gb - ga);
+        // Keep clear of the ends so that the bracket shrinks from both sides.
+        let margin = 0.01 * (b - a);
+        t = t.clamp(a + margin, b - margin);
         if !t.is_finite() || t <= a || t >= b {
             t = 0.5 * (a + b);
         }
         let gt = g(t);
-        if gt == 0.0 || (gt > 0.0) != (ga > 0.0) {
+        if gt < 0.0 {
             b = t;
             gb = gt;
             if side == -1 {
@@ -48,6 +51,13 @@ mod tests {
     fn finds_cos_root() {
         let (a, b) = locate(f64::cos, 0.0, 1.0, 3.0, 3f64.cos(), 1e-13);
         assert!((a - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        assert!(a.cos() >= 0.0 && b.cos() <= 0.0 && b - a <= 1e-13);
+        assert!(a.cos() >= 0.0 && b.cos() < 0.0 && b - a <= 1e-13);
+    }
+
+    #[test]
+    fn brackets_a_jump() {
+        let g = |t: f64| if t < 0.4 { 0.0 } else { -1.0 };
+        let (a, b) = locate(g, 0.3, 0.0, 0.5, -1.0, 1e-12);
+        assert!(a < 0.4 && b >= 0.4 && b - a <= 1e-12);
     }
 }

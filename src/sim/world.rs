@@ -270,7 +270,9 @@ impl Simulation {
         schedule.add_systems((
             message_update_system.in_set(TickSet::Messages),
             systems::read_sensors.in_set(TickSet::Sensors),
-            systems::shift_schedule.in_set(TickSet::ShiftLogic),
+            systems::shift_schedule
+                .run_if(resource_exists::<ShiftState>)
+                .in_set(TickSet::ShiftLogic),
             systems::open_loop_actuators.in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),
             systems::track_phases.in_set(TickSet::Phases),

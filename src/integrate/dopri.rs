@@ -99,6 +99,12 @@ impl Dopri5 {
         self.k1_valid = false;
     }
 
+    /// Uses `slope` as the first stage of the next step (the caller evaluated it already).
+    pub fn set_first_slope(&mut self, slope: &[f64]) {
+        self.k1.copy_from_slice(slope);
+        self.k1_valid = true;
+    }
+
     /// The slope at the end of the last accepted step (first-same-as-last), for reuse.
     pub fn last_slope(&self) -> &[f64] {
         &self.k[5]
@@ -119,11 +125,14 @@ impl Dopri5 {
             self.k1_valid = true;
         }
         let [k2, k3, k4, k5, k6, k7] = &mut self.k;
-        let k1 = &self.k1;
-        let tmp = &mut self.tmp;
+        // Slices of exactly n let the compiler drop the bounds checks of the stage loops.
+        let y = &y[..n];
+        let k1 = &self.k1[..n];
+        let tmp = &mut self.tmp[..n];
         for i in 0..n {
             tmp[i] = y[i] + h * A21 * k1[i];
         }
+        let (k2, k3, k4, k5, k6) = (&mut k2[..n], &mut k3[..n], &mut k4[..n], &mut k5[..n], &mut k6[..n]);
         f(t + C2 * h, tmp, k2);
         for i in 0..n {
             tmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
@@ -142,7 +151,8 @@ impl Dopri5 {
                 y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
         f(t + h, tmp, k6);
-        let y_new = &mut self.y_new;
+        let y_new = &mut self.y_new[..n];
+        let k7 = &mut k7[..n];
         for i in 0..n {
             y_new[i] =
                 y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
@@ -184,11 +194,14 @@ impl Dopri5 {
     /// its final slope the first slope of the next step.
     pub fn accept(&mut self, y: &[f64]) {
         let h = self.h;
+        let n = self.n;
         let [_, k3, k4, k5, k6, k7] = &self.k;
-        let k1 = &self.k1;
+        let (k1, k3, k4, k5, k6, k7) = (&self.k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n], &k7[..n]);
+        let (y, y_new) = (&y[..n], &self.y_new[..n]);
         let [r1, r2, r3, r4, r5] = &mut self.dense;
-        for i in 0..self.n {
-            let dy = self.y_new[i] - y[i];
+        let (r1, r2, r3, r4, r5) = (&mut r1[..n], &mut r2[..n], &mut r3[..n], &mut r4[..n], &mut r5[..n]);
+        for i in 0..n {
+            let dy = y_new[i] - y[i];
             let bspl = h * k1[i] - dy;
             r1[i] = y[i];
             r2[i] = dy;

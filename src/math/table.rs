@@ -138,6 +138,9 @@ impl LevelTable {
         let i = l.partition_point(|&q| q <= level);
         let w = (level - l[i - 1]) / (l[i] - l[i - 1]);
         let lo = self.curves[i - 1].eval(x);
+        if w == 0.0 {
+            return lo;
+        }
         let hi = self.curves[i].eval(x);
         lo + w * (hi - lo)
     }

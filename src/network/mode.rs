@@ -22,8 +22,11 @@ pub struct ModeMatrices {
     pub redundant: bool,
     /// Members whose speed this mode forces to zero although nothing grounds them.
     pub frozen: Vec<usize>,
-    /// P, row-major n × n.
-    accel: Vec<f64>,
+    /// P as sparse rows: `accel_rows[i]..accel_rows[i + 1]` index `accel_cols` / `accel_vals`.
+    /// Members of separate rigid blocks do not couple: those entries are round-off and dropped.
+    accel_rows: Vec<usize>,
+    accel_cols: Vec<usize>,
+    accel_vals: Vec<f64>,
     /// For each friction element: the row of Λ giving its constraint torque, if locked.
     lock_torque_rows: Vec<Option<Vec<f64>>>,
     /// M-orthogonal projector onto the mode's admissible speeds, row-major n × n.
@@ -87,6 +90,17 @@ impl ModeMatrices {
             }
             v
         };
+        let p_max = p.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+        let (mut accel_rows, mut accel_cols, mut accel_vals) = (vec![0], Vec::new(), Vec::new());
+        for i in 0..n {
+            for j in 0..n {
+                if p[(i, j)].abs() > 1e-12 * p_max {
+                    accel_cols.push(j);
+                    accel_vals.push(p[(i, j)]);
+                }
+            }
+            accel_rows.push(accel_cols.len());
+        }
         let lock_torque_rows = lock_row_of
             .iter()
             .map(|r| r.map(|r| (0..n).map(|j| lambda[(r, j)]).collect()))
@@ -97,7 +111,9 @@ impl ModeMatrices {
             dof: basis.ncols(),
             redundant: rank < rows.len(),
             frozen,
-            accel: to_vec(&p),
+            accel_rows,
+            accel_cols,
+            accel_vals,
             lock_torque_rows,
             projector: to_vec(&projector),
         }
@@ -106,10 +122,9 @@ impl ModeMatrices {
     /// Accelerations `ω̇ = P·τ`.
     #[inline]
     pub fn accelerations(&self, tau: &[f64], out: &mut [f64]) {
-        let n = self.n;
-        for (i, o) in out.iter_mut().enumerate().take(n) {
-            let row = &self.accel[i * n..(i + 1) * n];
-            *o = row.iter().zip(tau).map(|(a, t)| a * t).sum();
+        for (i, o) in out.iter_mut().enumerate().take(self.n) {
+            let (a, b) = (self.accel_rows[i], self.accel_rows[i + 1]);
+            *o = self.accel_cols[a..b].iter().zip(&self.accel_vals[a..b]).map(|(&j, v)| v * tau[j]).sum();
         }
     }
 

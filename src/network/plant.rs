@@ -140,11 +140,14 @@ impl std::error::Error for PlantError {}
 struct Layout {
     n_members: usize,
     force_states: Vec<std::ops::Range<usize>>,
+    /// Number of outputs each force element reports.
+    output_counts: Vec<usize>,
     /// (channel, state index) of lagged channels.
     lagged: Vec<(usize, usize)>,
     /// Number of states under error control (members, part states, lags).
     n_controlled: usize,
-    force_source_q: usize,
+    /// Quadrature of the total source power (one state: only the sum is reported).
+    source_q: usize,
     force_loss_q: usize,
     friction_loss_q: usize,
 }
@@ -213,6 +216,12 @@ pub struct Plant {
     initial_stored_j: f64,
     stats: SolverStats,
     y_tmp: Vec<f64>,
+    /// Full slope at the current state, valid while `fresh`.
+    slope: Vec<f64>,
+    /// True while `scratch` and `slope` belong to the current time, state and mode.
+    fresh: bool,
+    g_start: Vec<f64>,
+    g_end: Vec<f64>,
 }
 
 const SLIP_TOL: f64 = 1e-6;
@@ -225,6 +234,23 @@ struct Rhs<'a> {
     layout: &'a Layout,
     modes: &'a [FrictionMode],
     mode: &'a ModeMatrices,
+    /// Signals are read at no later time than this: within a step that ends on a signal's jump,
+    /// every stage sees the value before the jump.
+    signal_cap: f64,
+}
+
+/// The right-hand side over the plant's fields, leaving `scratch` free to borrow mutably.
+macro_rules! rhs {
+    ($p:expr, $cap:expr) => {
+        Rhs {
+            net: &$p.net,
+            channels: &$p.channels,
+            layout: &$p.layout,
+            modes: &$p.modes,
+            mode: &$p.mode,
+            signal_cap: $cap,
+        }
+    };
 }
 
 impl Rhs<'_> {
@@ -233,8 +259,9 @@ impl Rhs<'_> {
     fn forces(&self, s: &mut Scratch, t: f64, y: &[f64], dy: &mut [f64]) {
         let l = self.layout;
         let n = l.n_members;
+        let ts = t.min(self.signal_cap);
         for (i, c) in self.channels.iter().enumerate() {
-            s.inputs[i] = c.source_value(t);
+            s.inputs[i] = c.source_value(ts);
         }
         for &(c, k) in &l.lagged {
             let lag = self.channels.get(crate::plant::ChannelId(c)).lag_s;
@@ -243,6 +270,7 @@ impl Rhs<'_> {
         }
         s.tau.fill(0.0);
         let omega = &y[..n];
+        let mut source = 0.0;
         let ctx = EvalCtx {
             t,
             omega,
@@ -252,7 +280,7 @@ impl Rhs<'_> {
             let r = l.force_states[i].clone();
             let (state, dstate) = (&y[r.clone()], &mut dy[r]);
             let p = f.eval(&ctx, state, &mut s.tau, dstate);
-            dy[l.force_source_q + i] = p.source_w;
+            source += p.source_w;
             dy[l.force_loss_q + i] = p.loss_w;
         }
         s.tau_base.copy_from_slice(&s.tau);
@@ -269,6 +297,7 @@ impl Rhs<'_> {
             }
             dy[l.friction_loss_q + i] = loss;
         }
+        dy[l.source_q] = source;
     }
 
     #[inline]
@@ -305,16 +334,17 @@ impl Plant {
             }
         }
         let n_controlled = k;
-        let force_source_q = k;
-        let force_loss_q = k + net.forces.len();
-        let friction_loss_q = k + 2 * net.forces.len();
+        let source_q = k;
+        let force_loss_q = k + 1;
+        let friction_loss_q = force_loss_q + net.forces.len();
         let len = friction_loss_q + net.frictions.len();
         let layout = Layout {
             n_members: n,
+            output_counts: net.forces.iter().map(|f| f.output_names().len()).collect(),
             force_states,
             lagged,
             n_controlled,
-            force_source_q,
+            source_q,
             force_loss_q,
             friction_loss_q,
         };
@@ -352,6 +382,10 @@ impl Plant {
                 ..Default::default()
             },
             y_tmp: vec![0.0; len],
+            slope: vec![0.0; len],
+            fresh: false,
+            g_start: Vec::new(),
+            g_end: Vec::new(),
         };
         // Initial speeds must satisfy the rigid couplings; initial part states and lag states.
         plant.mode.project(&mut plant.y[..n]);
@@ -474,22 +508,17 @@ impl Plant {
         }
     }
 
-    /// Evaluates the right-hand side at the current state: fills the scratch with inputs, applied
-    /// torques and accelerations.
+    /// Evaluates the right-hand side at the current state (unless that is done already): fills
+    /// the scratch with inputs, applied torques and accelerations, and `slope` with the derivative.
     fn evaluate_here(&mut self) {
-        let mut dy = std::mem::take(&mut self.y_tmp);
-        let rhs = Rhs {
-            net: &self.net,
-            channels: &self.channels,
-            layout: &self.layout,
-            modes: &self.modes,
-            mode: &self.mode,
-        };
-        rhs.eval(&mut self.scratch, self.t, &self.y, &mut dy);
-        self.scratch
-            .accel
-            .copy_from_slice(&dy[..self.layout.n_members]);
-        self.y_tmp = dy;
+        if self.fresh {
+            return;
+        }
+        let rhs = rhs!(self, f64::INFINITY);
+        rhs.eval(&mut self.scratch, self.t, &self.y, &mut self.slope);
+        let n = self.layout.n_members;
+        self.scratch.accel.copy_from_slice(&self.slope[..n]);
+        self.fresh = true;
     }
 
     fn stored_energy(&self) -> f64 {
@@ -505,13 +534,16 @@ impl Plant {
     /// systems have set the held inputs for the tick; then re-checks the friction modes, since a
     /// held input may have jumped.
     pub fn begin_tick(&mut self) -> Vec<PlantEvent> {
-        self.evaluate_here();
+        // Systems may have changed channels since the last evaluation.
+        self.fresh = false;
+        for (i, c) in self.channels.iter().enumerate() {
+            self.scratch.inputs[i] = c.source_value(self.t);
+        }
+        for &(c, k) in &self.layout.lagged {
+            self.scratch.inputs[c] = self.y[k];
+        }
         let n = self.layout.n_members;
-        let ctx = EvalCtx {
-            t: self.t,
-            omega: &self.y[..n],
-            inputs: &self.scratch.inputs,
-        };
+        let ctx = EvalCtx { t: self.t, omega: &self.y[..n], inputs: &self.scratch.inputs };
         for f in self.net.forces.iter_mut() {
             f.on_tick(&ctx);
         }
@@ -522,21 +554,18 @@ impl Plant {
     /// Resolves the modes if any element's mode condition is violated at the current state.
     fn check_and_resolve(&mut self) -> Vec<PlantEvent> {
         self.evaluate_here();
-        let g = self.guards();
-        let violated = g.iter().position(|&x| x < 0.0);
-        match violated {
-            Some(_) => self.resolve(None),
-            None => Vec::new(),
-        }
+        self.fill_guards_start();
+        if self.g_start.iter().any(|&x| x < 0.0) { self.resolve(None) } else { Vec::new() }
     }
 
-    /// Guard values of every friction element in its current mode, from the scratch (inputs, τ):
-    /// each stays non-negative while the mode holds.
-    fn guards(&self) -> Vec<f64> {
+    /// Guard values at the current state into `g_start` (see [`guards`]).
+    fn fill_guards_start(&mut self) {
         let n = self.layout.n_members;
-        let omega = &self.y[..n];
-        guards(&self.net, &self.modes, &self.mode, omega, &self.scratch)
+        let mut g = std::mem::take(&mut self.g_start);
+        guards(&self.net, &self.modes, &self.mode, &self.y[..n], &self.scratch, &mut g);
+        self.g_start = g;
     }
+
 
     /// Integrates from the current time to `t_end` (the end of the tick); inputs held, signals
     /// evaluated continuously; events located and the mode resolved at each.
@@ -544,136 +573,126 @@ impl Plant {
         let mut events = Vec::new();
         let mut steps = 0usize;
         let mut mode_changes = 0usize;
-        self.solver.invalidate();
-        self.evaluate_here();
-        let mut g_start = self.guards();
+        let n = self.layout.n_members;
+        self.start_steps();
         while self.t < t_end {
             let mut stop = t_end;
+            let mut cap = f64::INFINITY;
             if let Some(b) = self.channels.next_breakpoint(self.t) {
-                stop = stop.min(b);
+                if b <= t_end {
+                    stop = b;
+                    cap = b - 1e-12 * b.abs().max(1.0);
+                }
             }
             let h = self.h.min(stop - self.t).min(self.opts.max_step_s);
-            let h = if stop - self.t - h < 1e-12 * stop.abs().max(1.0) {
-                stop - self.t
-            } else {
-                h
-            };
+            // Do not leave a sliver before the stop.
+            let h = if stop - self.t - h < 1e-12 * stop.abs().max(1.0) { stop - self.t } else { h };
             if h <= 1e-14 * self.t.abs().max(1.0) {
                 if stop - self.t <= 1e-12 * stop.abs().max(1.0) {
-                    // Land exactly on the stop (a tick end or a breakpoint).
                     self.t = stop;
                     if stop < t_end {
-                        self.solver.invalidate();
-                        events.extend(self.check_and_resolve());
-                        self.evaluate_here();
-                        g_start = self.guards();
+                        events.extend(self.at_breakpoint());
                     }
                     continue;
                 }
-                return Err(PlantError::StepUnderflow {
-                    time_s: self.t,
-                    mode: self.mode_name(),
-                });
+                return Err(PlantError::StepUnderflow { time_s: self.t, mode: self.mode_name() });
             }
             steps += 1;
             if steps > self.opts.max_steps_per_tick {
-                return Err(PlantError::StepBudget {
-                    time_s: self.t,
-                    steps: self.opts.max_steps_per_tick,
-                });
+                return Err(PlantError::StepBudget { time_s: self.t, steps: self.opts.max_steps_per_tick });
             }
             let outcome = {
-                let rhs = Rhs {
-                    net: &self.net,
-                    channels: &self.channels,
-                    layout: &self.layout,
-                    modes: &self.modes,
-                    mode: &self.mode,
-                };
+                let rhs = rhs!(self, cap);
                 let scratch = &mut self.scratch;
                 let mut f = |t: f64, y: &[f64], dy: &mut [f64]| rhs.eval(scratch, t, y, dy);
                 self.solver.attempt(&mut f, self.t, &self.y, h)
             };
+            self.fresh = false;
             if outcome.error > 1.0 {
                 self.stats.rejected += 1;
                 self.h = outcome.next_h;
                 continue;
             }
-            // The scratch now holds inputs and torques at the step's end (the last stage).
-            let n = self.layout.n_members;
-            let g_end = guards(
-                &self.net,
-                &self.modes,
-                &self.mode,
-                &self.solver.y_new[..n],
-                &self.scratch,
-            );
-            let crossed: Vec<usize> = (0..g_end.len())
-                .filter(|&i| g_start[i] >= 0.0 && g_end[i] < 0.0)
-                .collect();
+            // The scratch now holds inputs and torques at the step's end (its last stage).
+            let mut g_end = std::mem::take(&mut self.g_end);
+            guards(&self.net, &self.modes, &self.mode, &self.solver.y_new[..n], &self.scratch, &mut g_end);
             self.solver.accept(&self.y);
             self.stats.steps += 1;
-            if crossed.is_empty() {
+            let first_crossing = (0..g_end.len()).find(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0);
+            if first_crossing.is_none() {
                 self.y.copy_from_slice(&self.solver.y_new);
                 self.t += h;
                 self.h = outcome.next_h;
                 self.check_finite()?;
-                g_start = g_end;
+                // First same as last: the final stage is the slope at the new state.
+                self.slope.copy_from_slice(self.solver.last_slope());
+                self.scratch.accel.copy_from_slice(&self.slope[..n]);
+                self.fresh = cap.is_infinite();
+                std::mem::swap(&mut self.g_start, &mut g_end);
+                self.g_end = g_end;
                 if self.t >= stop && stop < t_end {
                     self.t = stop;
-                    self.solver.invalidate();
-                    events.extend(self.check_and_resolve());
-                    self.evaluate_here();
-                    g_start = self.guards();
+                    events.extend(self.at_breakpoint());
                 }
                 continue;
             }
             // Locate the earliest crossing on the dense output.
             let (t0, _) = self.solver.last_step();
             let t1 = t0 + h;
-            let mut first = (t1, crossed[0]);
-            for &i in &crossed {
-                let gi0 = g_start[i];
-                let gi1 = g_end[i];
+            let mut first = (t1, 0usize);
+            for i in 0..g_end.len() {
+                if !(self.g_start[i] >= 0.0 && g_end[i] < 0.0) {
+                    continue;
+                }
+                let (gi0, gi1) = (self.g_start[i], g_end[i]);
                 // The right end of the bracket: the crossing has just happened there, so the new
                 // mode's conditions hold (an engagement is positive, a slip has reached zero).
-                let (_, root) = roots::locate(|t| self.guard_at(t, i), t0, gi0, t1, gi1, TIME_TOL);
+                let (_, root) = roots::locate(|t| self.guard_at(t, i, cap), t0, gi0, t1, gi1, TIME_TOL);
                 if root < first.0 {
                     first = (root, i);
                 }
             }
+            self.g_end = g_end;
             let (t_event, element) = first;
             let mut y_event = std::mem::take(&mut self.y_tmp);
             self.solver.interpolate(t_event, &mut y_event);
             self.y.copy_from_slice(&y_event);
             self.y_tmp = y_event;
             self.t = t_event;
+            self.fresh = false;
             self.check_finite()?;
-            self.evaluate_here();
             let changed = self.resolve(Some(element));
             mode_changes += changed.len().max(1);
             if mode_changes > self.opts.max_events_per_tick {
-                let names: Vec<&str> = changed
-                    .iter()
-                    .map(|e| self.net.frictions[e.element].name.as_str())
-                    .collect();
+                let names: Vec<&str> = changed.iter().map(|e| self.net.frictions[e.element].name.as_str()).collect();
                 return Err(PlantError::Zeno {
                     time_s: self.t,
                     events: self.opts.max_events_per_tick,
-                    elements: if names.is_empty() {
-                        self.net.frictions[element].name.clone()
-                    } else {
-                        names.join(", ")
-                    },
+                    elements: if names.is_empty() { self.net.frictions[element].name.clone() } else { names.join(", ") },
                 });
             }
             events.extend(changed);
             self.h = outcome.next_h.min(h).max(1e-9);
-            self.evaluate_here();
-            g_start = self.guards();
+            self.start_steps();
         }
         self.t = t_end;
         Ok(events)
+    }
+
+    /// Prepares stepping from the current state: its slope (reused as the first stage) and guards.
+    fn start_steps(&mut self) {
+        self.evaluate_here();
+        self.solver.set_first_slope(&self.slope);
+        self.fill_guards_start();
+    }
+
+    /// At a signal's jump: the inputs change, so the mode is checked again and stepping restarts.
+    fn at_breakpoint(&mut self) -> Vec<PlantEvent> {
+        self.fresh = false;
+        self.solver.invalidate();
+        let events = self.check_and_resolve();
+        self.start_steps();
+        events
     }
 
     fn check_finite(&self) -> Result<(), PlantError> {
@@ -697,27 +716,21 @@ impl Plant {
     }
 
     /// Guard `i` at time `t` inside the last accepted step.
-    fn guard_at(&mut self, t: f64, i: usize) -> f64 {
+    fn guard_at(&mut self, t: f64, i: usize, cap: f64) -> f64 {
         let mut y = std::mem::take(&mut self.y_tmp);
         self.solver.interpolate(t, &mut y);
-        let mut dy = vec![0.0; y.len()];
-        let rhs = Rhs {
-            net: &self.net,
-            channels: &self.channels,
-            layout: &self.layout,
-            modes: &self.modes,
-            mode: &self.mode,
-        };
+        let mut dy = std::mem::take(&mut self.slope);
+        let rhs = rhs!(self, cap);
         rhs.eval(&mut self.scratch, t, &y, &mut dy);
-        let g = guards(
-            &self.net,
-            &self.modes,
-            &self.mode,
-            &y[..self.layout.n_members],
-            &self.scratch,
-        )[i];
+        let n = self.layout.n_members;
+        let mut g = std::mem::take(&mut self.g_end);
+        guards(&self.net, &self.modes, &self.mode, &y[..n], &self.scratch, &mut g);
+        let value = g[i];
+        self.g_end = g;
         self.y_tmp = y;
-        g
+        self.slope = dy;
+        self.fresh = false;
+        value
     }
 
     /// Finds a consistent mode at the current state (a small complementarity search over the
@@ -884,6 +897,7 @@ impl Plant {
         }
         self.modes = new_modes;
         self.mode = self.matrices_for(new_locked);
+        self.fresh = false;
         if new_locked & !old_locked != 0 {
             let before = self.net.kinetic_energy(&self.y[..n]);
             self.mode.project(&mut self.y[..n]);
@@ -903,9 +917,7 @@ impl Plant {
     /// The energy balance so far.
     pub fn energy_balance(&self) -> EnergyBalance {
         let l = &self.layout;
-        let source: f64 = self.y[l.force_source_q..l.force_source_q + self.net.forces.len()]
-            .iter()
-            .sum();
+        let source = self.y[l.source_q];
         let mut losses: Vec<(String, f64)> = Vec::new();
         for (i, f) in self.net.forces.iter().enumerate() {
             let e = self.y[l.force_loss_q + i];
@@ -996,7 +1008,7 @@ impl Probe<'_> {
             inputs: &p.scratch.inputs,
         };
         for (i, f) in p.net.forces.iter().enumerate() {
-            let k = f.output_names().len();
+            let k = p.layout.output_counts[i];
             let start = out.len();
             out.resize(start + k, 0.0);
             f.observe(
@@ -1012,15 +1024,17 @@ impl Probe<'_> {
     }
 }
 
-/// Guard values (see [`Plant::guards`]) from speeds and an evaluated scratch.
+/// Guard values (see [`Plant::guards`]) from speeds and an evaluated scratch, into `out`.
 fn guards(
     net: &Network,
     modes: &[FrictionMode],
     mode: &ModeMatrices,
     omega: &[f64],
     s: &Scratch,
-) -> Vec<f64> {
-    net.frictions
+    out: &mut Vec<f64>,
+) {
+    out.clear();
+    let values = net.frictions
         .iter()
         .enumerate()
         .map(|(i, f)| {
@@ -1049,5 +1063,6 @@ fn guards(
                 }
             }
         })
-        .collect()
+        ;
+    out.extend(values);
 }

@@ -157,8 +157,13 @@ impl ForceElement for Engine {
         if self.torque_lag_s > 0.0 {
             dstate[0] = (self.delayed_throttle - state[0]) / self.torque_lag_s;
         }
-        let indicated = self.indicated(ctx, state) * (1.0 - self.spark_cut(ctx));
-        let friction = self.friction.eval(w.abs()) * w.signum();
+        // One friction lookup serves both the map (full load + friction) and the brake torque.
+        let fr = self.friction.eval(w.abs());
+        let wp = w.max(0.0);
+        let f = self.part_load.eval(self.effective_throttle(state), wp);
+        let fr_map = if wp == w.abs() { fr } else { self.friction.eval(wp) };
+        let indicated = f * (self.full_load.eval(wp) + fr_map) * (1.0 - self.spark_cut(ctx));
+        let friction = fr * w.signum();
         tau[self.member] += indicated - friction;
         Power {
             source_w: indicated * w,

@@ -90,38 +90,58 @@ pub struct RoadLoad {
     pub name: String,
     /// Vehicle body member, m/s.
     pub body: usize,
-    /// Vehicle mass, kg.
-    pub mass_kg: f64,
     /// Air density, kg/m³.
-    pub air_density: f64,
+    air_density: f64,
     /// Drag coefficient C_d.
-    pub drag_coefficient: f64,
+    drag_coefficient: f64,
     /// Frontal area, m².
-    pub frontal_area_m2: f64,
-    /// Rolling-resistance coefficient C_rr.
-    pub rolling_resistance: f64,
-    /// Road grade β, rad (positive uphill).
-    pub grade_rad: f64,
+    frontal_area_m2: f64,
     /// Speed below which rolling resistance fades to zero, m/s.
-    pub rolling_speed_floor_m_s: f64,
+    rolling_speed_floor_m_s: f64,
+    rolling_force_n: f64,
+    grade_force_n: f64,
 }
 
 impl RoadLoad {
+    /// Road loads on `body` of a vehicle of `mass_kg` on grade `grade_rad`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: String,
+        body: usize,
+        mass_kg: f64,
+        air_density: f64,
+        drag_coefficient: f64,
+        frontal_area_m2: f64,
+        rolling_resistance: f64,
+        grade_rad: f64,
+        rolling_speed_floor_m_s: f64,
+    ) -> Self {
+        RoadLoad {
+            name,
+            body,
+            air_density,
+            drag_coefficient,
+            frontal_area_m2,
+            rolling_speed_floor_m_s,
+            // The grade is fixed for a run: its trigonometry is done once, not per evaluation.
+            rolling_force_n: rolling_resistance * mass_kg * GRAVITY * grade_rad.cos(),
+            grade_force_n: mass_kg * GRAVITY * grade_rad.sin(),
+        }
+    }
+
     /// Air drag plus rolling resistance (the dissipative part), N.
     #[inline]
     pub fn resistance(&self, v: f64) -> f64 {
         let air =
             0.5 * self.air_density * self.drag_coefficient * self.frontal_area_m2 * v * v.abs();
         let fade = (v / self.rolling_speed_floor_m_s).clamp(-1.0, 1.0);
-        let rolling =
-            self.rolling_resistance * self.mass_kg * GRAVITY * self.grade_rad.cos() * fade;
-        air + rolling
+        air + self.rolling_force_n * fade
     }
 
     /// Grade force, N.
     #[inline]
     pub fn grade_force(&self) -> f64 {
-        self.mass_kg * GRAVITY * self.grade_rad.sin()
+        self.grade_force_n
     }
 }
 

@@ -1,7 +1,7 @@
 //! Turning a parsed scene into a network, its channels and its initial state, checking on the way
 //! what parses but is physically wrong.
 
-use super::error::{SceneError, SourceMap};
+use super::error::{SceneError, SourceMap, Step};
 use super::schema::*;
 use crate::integrate::Tolerance;
 use crate::math::table::TableError;
@@ -13,6 +13,7 @@ use crate::plant::shaft::ElasticShaft;
 use crate::plant::sources::{QuadraticLoad, TorqueSource};
 use crate::plant::tyre::{GRAVITY, RoadLoad, Tyre};
 use crate::plant::{Channel, ChannelId, ChannelSource, Channels, FrictionElement, FrictionLaw};
+use std::cell::Cell;
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
 
@@ -37,24 +38,44 @@ pub struct BuiltScene {
 
 /// Builds the network of `scene`, reporting errors against `map`.
 pub fn build(scene: &Scene, map: &SourceMap) -> Result<BuiltScene, SceneError> {
-    let b = Builder { scene, map };
+    let b = Builder {
+        scene,
+        map,
+        at: Cell::new(("members", 0)),
+    };
     b.build()
 }
 
 struct Builder<'a> {
     scene: &'a Scene,
     map: &'a SourceMap<'a>,
+    /// The item being built, for error positions: its list in the scene and its index there
+    /// (indices, not names, so that a repeated name still points at the right item).
+    at: Cell<(&'static str, usize)>,
 }
 
 impl Builder<'_> {
+    /// An error in field `field` of the item being built (`item` is its name).
     fn err(&self, item: &str, field: &str, message: String) -> SceneError {
-        let needle = format!("{field}:");
-        self.map.error_at(
-            Some(item),
-            Some(&needle),
-            &format!("{item}.{field}"),
-            message,
-        )
+        self.err_in(item, &[Step::Field(field)], field, message)
+    }
+
+    /// An error at `path` inside the item being built, reported as `item.label`.
+    fn err_in(&self, item: &str, path: &[Step], label: &str, message: String) -> SceneError {
+        let (list, index) = self.at.get();
+        let mut full = vec![Step::Field(list), Step::Index(index)];
+        full.extend_from_slice(path);
+        let label = if label.is_empty() {
+            item.to_string()
+        } else {
+            format!("{item}.{label}")
+        };
+        self.map.error_path(&full, &label, message)
+    }
+
+    /// An error about the item being built as a whole, at its first character.
+    fn err_item(&self, item: &str, message: String) -> SceneError {
+        self.err_in(item, &[], "", message)
     }
 
     fn build(&self) -> Result<BuiltScene, SceneError> {
@@ -64,9 +85,8 @@ impl Builder<'_> {
             if ok {
                 Ok(())
             } else {
-                Err(self.map.error_at(
-                    None,
-                    Some(&format!("{field}:")),
+                Err(self.map.error_path(
+                    &[Step::Field("solver"), Step::Field(field)],
                     &format!("solver.{field}"),
                     msg,
                 ))
@@ -110,9 +130,17 @@ impl Builder<'_> {
             "expected at least 1".into(),
         )?;
 
+        if s.members.is_empty() {
+            return Err(self.map.error_path(
+                &[Step::Field("members")],
+                "members",
+                "expected at least one rotating member".into(),
+            ));
+        }
         let mut net = Network::default();
         let mut speeds = Vec::new();
-        for m in &s.members {
+        for (i, m) in s.members.iter().enumerate() {
+            self.at.set(("members", i));
             if !(m.inertia_kgm2 > 0.0 && m.inertia_kgm2.is_finite()) {
                 return Err(self.err(
                     &m.name,
@@ -143,7 +171,8 @@ impl Builder<'_> {
             });
             speeds.push(w);
         }
-        for body in &s.bodies {
+        for (i, body) in s.bodies.iter().enumerate() {
+            self.at.set(("bodies", i));
             if !(body.mass_kg > 0.0 && body.mass_kg.is_finite()) {
                 return Err(self.err(
                     &body.name,
@@ -161,7 +190,8 @@ impl Builder<'_> {
         }
 
         let mut channels = Channels::default();
-        for c in &s.channels {
+        for (i, c) in s.channels.iter().enumerate() {
+            self.at.set(("channels", i));
             if channels.find(&c.name).is_some() {
                 return Err(self.err(
                     &c.name,
@@ -201,40 +231,47 @@ impl Builder<'_> {
             });
         }
 
-        for c in &s.couplings {
+        // Where each coupling's constraints end in `net.constraints`.
+        let mut coupling_ends = Vec::new();
+        for (i, c) in s.couplings.iter().enumerate() {
+            self.at.set(("couplings", i));
             self.coupling(&mut net, c)?;
+            coupling_ends.push(net.constraints.len());
         }
         let grade = s.road.grade_rad;
         if !(grade.abs() < 0.8) {
-            return Err(self.map.error_at(
-                None,
-                Some("grade_rad:"),
+            return Err(self.map.error_path(
+                &[Step::Field("road"), Step::Field("grade_rad")],
                 "road.grade_rad",
                 format!("expected a grade in rad within ±0.8 (±80 %), got {grade}"),
             ));
         }
-        for p in &s.parts {
+        for (i, p) in s.parts.iter().enumerate() {
+            self.at.set(("parts", i));
             self.part(&mut net, &channels, p, grade)?;
         }
 
         // Structure checks: every member connected, the rigid couplings consistent.
-        if let Some(name) = net.unconnected_members().first() {
-            return Err(self.err(name, "name", format!("member `{name}` is connected to nothing: add a coupling, clutch or part that uses it, or remove it")));
+        if let Some(&name) = net.unconnected_members().first() {
+            let i = net.member(name).unwrap_or(0);
+            self.at.set(if i < s.members.len() {
+                ("members", i)
+            } else {
+                ("bodies", i - s.members.len())
+            });
+            return Err(self.err_item(
+                name,
+                format!(
+                    "member `{name}` is connected to nothing: add a coupling, clutch or part that \
+                     uses it, or remove it"
+                ),
+            ));
         }
-        let base = ModeMatrices::new(&net, 0);
-        if base.redundant || !base.frozen.is_empty() || base.dof == 0 {
-            let culprit = s.couplings.last().map(coupling_name).unwrap_or("couplings");
-            let frozen: Vec<&str> = base
-                .frozen
-                .iter()
-                .map(|&i| net.members[i].name.as_str())
-                .collect();
-            return Err(self.err(culprit, "name", format!(
-                "the rigid couplings over-constrain the network: {}; each coupling must remove one \
-                 independent degree of freedom",
-                if frozen.is_empty() { "some constraints repeat or contradict others".to_string() } else { format!("they force {} to stand still", frozen.join(", ")) }
-            )));
+        self.consistent(&mut net, &coupling_ends)?;
+        if let Some(tx) = &s.transmission {
+            self.transmission(&net, &channels, tx)?;
         }
+        self.sensors(&net)?;
         Ok(BuiltScene {
             network: net,
             channels,
@@ -253,9 +290,235 @@ impl Builder<'_> {
         })
     }
 
+    /// Checks that the rigid couplings leave every member free to move and repeat nothing; if
+    /// they do not, blames the first coupling with which they stop doing so.
+    fn consistent(&self, net: &mut Network, coupling_ends: &[usize]) -> Result<(), SceneError> {
+        let over = |net: &Network| {
+            let m = ModeMatrices::new(net, 0);
+            (m.redundant || !m.frozen.is_empty() || m.dof == 0).then_some(m.frozen)
+        };
+        if over(net).is_none() {
+            return Ok(());
+        }
+        let all = std::mem::take(&mut net.constraints);
+        let mut culprit = coupling_ends.len().saturating_sub(1);
+        let mut frozen = Vec::new();
+        for (k, &end) in coupling_ends.iter().enumerate() {
+            net.constraints = all[..end].to_vec();
+            if let Some(f) = over(net) {
+                culprit = k;
+                frozen = f;
+                break;
+            }
+        }
+        net.constraints = all;
+        let couplings = &self.scene.couplings;
+        let Some(c) = couplings.get(culprit) else {
+            return Err(self.map.error_path(
+                &[Step::Field("members")],
+                "members",
+                "the network has no degree of freedom".into(),
+            ));
+        };
+        let name = coupling_name(c);
+        let start = if culprit == 0 {
+            0
+        } else {
+            coupling_ends[culprit - 1]
+        };
+        let touches = |range: std::ops::Range<usize>| -> Vec<usize> {
+            net.constraints[range]
+                .iter()
+                .flat_map(|c| c.terms.iter().map(|t| t.0))
+                .collect()
+        };
+        let mine = touches(start..coupling_ends[culprit]);
+        let mut earlier: Vec<String> = Vec::new();
+        for k in 0..culprit {
+            let from = if k == 0 { 0 } else { coupling_ends[k - 1] };
+            if touches(from..coupling_ends[k])
+                .iter()
+                .any(|m| mine.contains(m))
+            {
+                earlier.push(format!("`{}`", coupling_name(&couplings[k])));
+            }
+        }
+        let what = if frozen.is_empty() {
+            "repeat or contradict one another".to_string()
+        } else {
+            let names: Vec<&str> = frozen
+                .iter()
+                .map(|&i| net.members[i].name.as_str())
+                .collect();
+            format!("force {} to stand still", names.join(", "))
+        };
+        let overlap = if earlier.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " (it couples members that {} already couple{})",
+                earlier.join(", "),
+                if earlier.len() == 1 { "s" } else { "" }
+            )
+        };
+        self.at.set(("couplings", culprit));
+        Err(self.err_item(
+            name,
+            format!(
+                "`{name}` over-constrains the network: with it, the rigid couplings {what}{overlap}; \
+                 each coupling must remove one independent degree of freedom, so remove `{name}` or \
+                 make it agree with the others"
+            ),
+        ))
+    }
+
+    /// Checks the names the transmission refers to (members, channels, gears, friction elements)
+    /// and its shift schedules, where they are written.
+    fn transmission(
+        &self,
+        net: &Network,
+        channels: &Channels,
+        tx: &TransmissionSpec,
+    ) -> Result<(), SceneError> {
+        let err = |path: &[Step], label: &str, message: String| {
+            let mut full = vec![Step::Field("transmission")];
+            full.extend_from_slice(path);
+            self.map.error_path(&full, label, message)
+        };
+        let channel_names = || channels.iter().map(|c| c.name.as_str()).collect();
+        let gear_names: Vec<&str> = tx.gears.iter().map(|g| g.name.as_str()).collect();
+        let friction_names = || net.frictions.iter().map(|f| f.name.as_str()).collect();
+        if net.member(&tx.output).is_none() {
+            return Err(err(
+                &[Step::Field("output")],
+                "transmission.output",
+                unknown("member", &tx.output, member_names(net)),
+            ));
+        }
+        if channels.find(&tx.throttle).is_none() {
+            return Err(err(
+                &[Step::Field("throttle")],
+                "transmission.throttle",
+                unknown("channel", &tx.throttle, channel_names()),
+            ));
+        }
+        if !gear_names.contains(&tx.initial_gear.as_str()) {
+            return Err(err(
+                &[Step::Field("initial_gear")],
+                "transmission.initial_gear",
+                unknown("gear", &tx.initial_gear, gear_names.clone()),
+            ));
+        }
+        for (i, g) in tx.gears.iter().enumerate() {
+            for (k, a) in g.applied.iter().enumerate() {
+                if net.friction(a).is_none() {
+                    return Err(err(
+                        &[
+                            Step::Field("gears"),
+                            Step::Index(i),
+                            Step::Field("applied"),
+                            Step::Index(k),
+                        ],
+                        &format!("{}.applied", g.name),
+                        unknown("friction element", a, friction_names()),
+                    ));
+                }
+            }
+        }
+        for (i, sh) in tx.shifts.iter().enumerate() {
+            let at =
+                |field: &'static str| [Step::Field("shifts"), Step::Index(i), Step::Field(field)];
+            let label = |field: &str| format!("transmission.shifts.{field}");
+            for (field, gear) in [("from", &sh.from), ("to", &sh.to)] {
+                if !gear_names.contains(&gear.as_str()) {
+                    return Err(err(
+                        &at(field),
+                        &label(field),
+                        unknown("gear", gear, gear_names.clone()),
+                    ));
+                }
+            }
+            for (field, element) in [("off_going", &sh.off_going), ("on_coming", &sh.on_coming)] {
+                if net.friction(element).is_none() {
+                    return Err(err(
+                        &at(field),
+                        &label(field),
+                        unknown("friction element", element, friction_names()),
+                    ));
+                }
+            }
+            let field = "schedule_rpm_vs_throttle";
+            let points: Vec<(f64, f64)> = sh
+                .schedule_rpm_vs_throttle
+                .iter()
+                .map(|&(thr, rpm)| (thr, rpm * RPM))
+                .collect();
+            if let Err(e) = Table1::new(&points) {
+                let mut path = at(field).to_vec();
+                path.extend(table_index(&e).map(Step::Index));
+                return Err(err(&path, &label(field), table_message(&e)));
+            }
+            let ActuatorSpec::OpenLoop { channel, profile } = &sh.actuator;
+            let actuator = |field: &'static str| {
+                let mut path = at("actuator").to_vec();
+                path.push(Step::Field(field));
+                path
+            };
+            if channels.find(channel).is_none() {
+                return Err(err(
+                    &actuator("channel"),
+                    &label("actuator.channel"),
+                    unknown("channel", channel, channel_names()),
+                ));
+            }
+            profile
+                .validate()
+                .map_err(|m| err(&actuator("profile"), &label("actuator.profile"), m))?;
+        }
+        Ok(())
+    }
+
+    /// Checks the names the trace's vehicle-level columns read.
+    fn sensors(&self, net: &Network) -> Result<(), SceneError> {
+        let sensors = &self.scene.sensors;
+        let err = |field: &str, message: String| {
+            self.map.error_path(
+                &[Step::Field("sensors"), Step::Field(field)],
+                &format!("sensors.{field}"),
+                message,
+            )
+        };
+        for (field, name) in [
+            ("engine", &sensors.engine),
+            ("turbine", &sensors.turbine),
+            ("output", &sensors.output),
+            ("vehicle", &sensors.vehicle),
+        ] {
+            if let Some(n) = name {
+                if net.member(n).is_none() {
+                    return Err(err(field, unknown("member", n, member_names(net))));
+                }
+            }
+        }
+        if let Some(part) = &sensors.output_torque {
+            if net.force(part).is_none() && net.friction(part).is_none() {
+                let parts = self.scene.parts.iter().map(|p| p.name()).collect();
+                return Err(err("output_torque", unknown("part", part, parts)));
+            }
+        }
+        Ok(())
+    }
+
     fn unique(&self, net: &Network, name: &str) -> Result<(), SceneError> {
         if net.member(name).is_some() || name == "ground" {
-            return Err(self.err(name, "name", format!("`{name}` is used twice (or is the reserved name `ground`): member and body names must be unique")));
+            return Err(self.err(
+                name,
+                "name",
+                format!(
+                    "`{name}` is used twice (or is the reserved name `ground`): member and body \
+                     names must be unique"
+                ),
+            ));
         }
         Ok(())
     }
@@ -267,17 +530,8 @@ impl Builder<'_> {
         field: &str,
         name: &str,
     ) -> Result<usize, SceneError> {
-        net.member(name).ok_or_else(|| {
-            let known: Vec<&str> = net.members.iter().map(|m| m.name.as_str()).collect();
-            self.err(
-                item,
-                field,
-                format!(
-                    "no member named `{name}`; members are: {}",
-                    known.join(", ")
-                ),
-            )
-        })
+        net.member(name)
+            .ok_or_else(|| self.err(item, field, unknown("member", name, member_names(net))))
     }
 
     fn channel(
@@ -288,36 +542,41 @@ impl Builder<'_> {
         name: &str,
     ) -> Result<ChannelId, SceneError> {
         channels.find(name).ok_or_else(|| {
-            let known: Vec<&str> = channels.iter().map(|c| c.name.as_str()).collect();
-            self.err(
-                item,
-                field,
-                format!(
-                    "no channel named `{name}`; channels are: {}",
-                    known.join(", ")
-                ),
-            )
+            let known = channels.iter().map(|c| c.name.as_str()).collect();
+            self.err(item, field, unknown("channel", name, known))
         })
     }
 
+    /// The table of `points` (x scaled by `x_scale`) in field `field` (at `sub` inside it, for a
+    /// table within a table); a bad breakpoint is reported where it is written.
     fn table(
         &self,
         item: &str,
         field: &str,
+        sub: &[Step],
         points: &[(f64, f64)],
         x_scale: f64,
     ) -> Result<Table1, SceneError> {
         let scaled: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x * x_scale, y)).collect();
         Table1::new(&scaled).map_err(|e| {
-            let e = match e {
-                TableError::NotIncreasing { index, x_before, x } => TableError::NotIncreasing {
-                    index,
-                    x_before: x_before / x_scale,
-                    x: x / x_scale,
-                },
-                other => other,
+            let (e, index) = match e {
+                TableError::NotIncreasing { index, x_before, x } => (
+                    TableError::NotIncreasing {
+                        index,
+                        x_before: x_before / x_scale,
+                        x: x / x_scale,
+                    },
+                    Some(index),
+                ),
+                other => {
+                    let index = table_index(&other);
+                    (other, index)
+                }
             };
-            self.err(item, field, format!("{e}"))
+            let mut path = vec![Step::Field(field)];
+            path.extend_from_slice(sub);
+            path.extend(index.map(Step::Index));
+            self.err_in(item, &path, field, table_message(&e))
         })
     }
 
@@ -371,26 +630,34 @@ impl Builder<'_> {
                 if members.len() < 3 {
                     return Err(self.err(name, "members", "a lever needs at least three (member, position) entries: two fix it, the rest are coupled".into()));
                 }
-                let resolve = |m: &str| -> Result<Option<usize>, SceneError> {
+                let resolve = |k: usize| -> Result<Option<usize>, SceneError> {
+                    let m = members[k].0.as_str();
                     if m == "ground" {
-                        Ok(None)
-                    } else {
-                        self.member(net, name, "members", m).map(Some)
+                        return Ok(None);
                     }
+                    net.member(m).map(Some).ok_or_else(|| {
+                        let mut known = member_names(net);
+                        known.push("ground");
+                        self.err_in(
+                            name,
+                            &[Step::Field("members"), Step::Index(k)],
+                            "members",
+                            unknown("member", m, known),
+                        )
+                    })
                 };
-                let (m0, p0) = (&members[0].0, members[0].1);
-                let (m1, p1) = (&members[1].0, members[1].1);
+                let (p0, p1) = (members[0].1, members[1].1);
                 if p1 == p0 {
-                    return Err(self.err(
+                    return Err(self.err_in(
                         name,
+                        &[Step::Field("members"), Step::Index(1)],
                         "members",
-                        "the first two lever positions must differ".into(),
+                        format!("the first two lever positions must differ, both are {p0}"),
                     ));
                 }
-                let (i0, i1) = (resolve(m0)?, resolve(m1)?);
-                let rest: Vec<(Option<usize>, f64)> = members[2..]
-                    .iter()
-                    .map(|(m, p)| resolve(m).map(|i| (i, *p)))
+                let (i0, i1) = (resolve(0)?, resolve(1)?);
+                let rest: Vec<(Option<usize>, f64)> = (2..members.len())
+                    .map(|k| resolve(k).map(|i| (i, members[k].1)))
                     .collect::<Result<_, _>>()?;
                 for (i, p) in rest {
                     // ω − (1 − x)·ω_0 − x·ω_1 = 0 with x = (p − p0)/(p1 − p0).
@@ -462,27 +729,44 @@ impl Builder<'_> {
                     .as_ref()
                     .map(|c| self.channel(ch, name, "spark_cut", c))
                     .transpose()?;
-                let full = self.table(name, "full_load_Nm_vs_rpm", full_load_Nm_vs_rpm, RPM)?;
-                let fric = self.table(name, "friction_Nm_vs_rpm", friction_Nm_vs_rpm, RPM)?;
+                let full =
+                    self.table(name, "full_load_Nm_vs_rpm", &[], full_load_Nm_vs_rpm, RPM)?;
+                let fric = self.table(name, "friction_Nm_vs_rpm", &[], friction_Nm_vs_rpm, RPM)?;
                 let mut levels = Vec::new();
-                for (level, curve) in part_load {
+                for (j, (level, curve)) in part_load.iter().enumerate() {
                     if !(0.0..=1.0).contains(level) {
-                        return Err(self.err(
+                        return Err(self.err_in(
                             name,
+                            &[Step::Field("part_load"), Step::Index(j)],
                             "part_load",
                             format!("throttle levels must lie in 0..1, got {level}"),
                         ));
                     }
-                    levels.push((*level, self.table(name, "part_load", curve, RPM)?));
+                    let sub = [Step::Index(j), Step::Index(1)];
+                    levels.push((*level, self.table(name, "part_load", &sub, curve, RPM)?));
                 }
-                let map = LevelTable::new(levels)
-                    .map_err(|e| self.err(name, "part_load", format!("throttle levels: {e}")))?;
-                if *dead_time_s < 0.0 || *torque_lag_s < 0.0 {
-                    return Err(self.err(
-                        name,
-                        "dead_time_s",
-                        "dead time and torque lag must not be negative".into(),
-                    ));
+                let map = LevelTable::new(levels).map_err(|e| {
+                    // The levels are sorted first: point at the second entry of a repeated level.
+                    let mut path = vec![Step::Field("part_load")];
+                    let message = match e {
+                        TableError::NotIncreasing { x, .. } => {
+                            let repeats =
+                                part_load.iter().enumerate().filter(|(_, (l, _))| *l == x);
+                            path.extend(repeats.map(|(j, _)| Step::Index(j)).nth(1));
+                            format!("each throttle level may appear once, but {x} appears twice")
+                        }
+                        other => format!("throttle levels: {other}"),
+                    };
+                    self.err_in(name, &path, "part_load", message)
+                })?;
+                for (field, v) in [("dead_time_s", dead_time_s), ("torque_lag_s", torque_lag_s)] {
+                    if *v < 0.0 {
+                        return Err(self.err(
+                            name,
+                            field,
+                            format!("expected a time >= 0 s, got {v}"),
+                        ));
+                    }
                 }
                 if !(0.0..=1.0).contains(spark_cut_max) {
                     return Err(self.err(
@@ -520,15 +804,25 @@ impl Builder<'_> {
             } => {
                 let p = self.member(net, name, "pump", pump)?;
                 let t = self.member(net, name, "turbine", turbine)?;
-                let cap = self.table(name, "capacity_factor", capacity_factor, 1.0)?;
-                let tr = self.table(name, "torque_ratio", torque_ratio, 1.0)?;
+                let cap = self.table(name, "capacity_factor", &[], capacity_factor, 1.0)?;
+                let tr = self.table(name, "torque_ratio", &[], torque_ratio, 1.0)?;
                 for (field, table) in [("capacity_factor", &cap), ("torque_ratio", &tr)] {
                     let (lo, hi) = table.x_range();
                     if lo > 0.0 || hi < 1.0 {
-                        return Err(self.err(
+                        // At the breakpoint that falls short: the first one or the last one.
+                        let at = if lo > 0.0 {
+                            0
+                        } else {
+                            table.points().count() - 1
+                        };
+                        return Err(self.err_in(
                             name,
+                            &[Step::Field(field), Step::Index(at)],
                             field,
-                            format!("the table must cover speed ratio 0..1, it covers {lo}..{hi}"),
+                            format!(
+                                "the table must cover speed ratio 0..1 (first breakpoint at 0, last \
+                                 at 1 or beyond), it covers {lo}..{hi}"
+                            ),
                         ));
                     }
                 }
@@ -750,17 +1044,17 @@ impl Builder<'_> {
                     *rolling_speed_floor_m_s,
                     "speed in m/s",
                 )?;
-                net.forces.push(Box::new(RoadLoad {
-                    name: name.clone(),
-                    body: bd,
-                    mass_kg: net.members[bd].inertia,
-                    air_density: *air_density_kg_m3,
-                    drag_coefficient: *drag_coefficient,
-                    frontal_area_m2: *frontal_area_m2,
-                    rolling_resistance: *rolling_resistance,
-                    grade_rad: grade,
-                    rolling_speed_floor_m_s: *rolling_speed_floor_m_s,
-                }));
+                net.forces.push(Box::new(RoadLoad::new(
+                    name.clone(),
+                    bd,
+                    net.members[bd].inertia,
+                    *air_density_kg_m3,
+                    *drag_coefficient,
+                    *frontal_area_m2,
+                    *rolling_resistance,
+                    grade,
+                    *rolling_speed_floor_m_s,
+                )));
             }
             PartSpec::TorqueSource {
                 name,
@@ -834,5 +1128,44 @@ fn coupling_name(c: &CouplingSpec) -> &str {
         | CouplingSpec::Planetary { name, .. }
         | CouplingSpec::Lever { name, .. }
         | CouplingSpec::Ground { name, .. } => name,
+    }
+}
+
+/// "no member named `x`; members are: a, b, c".
+fn unknown(kind: &str, name: &str, known: Vec<&str>) -> String {
+    if known.is_empty() {
+        format!("no {kind} named `{name}`: the scene has none")
+    } else {
+        format!(
+            "no {kind} named `{name}`; {kind}s are: {}",
+            known.join(", ")
+        )
+    }
+}
+
+fn member_names(net: &Network) -> Vec<&str> {
+    net.members.iter().map(|m| m.name.as_str()).collect()
+}
+
+/// The breakpoint a table error is about.
+fn table_index(e: &TableError) -> Option<usize> {
+    match *e {
+        TableError::NotIncreasing { index, .. } | TableError::NotFinite { index } => Some(index),
+        TableError::Empty => None,
+    }
+}
+
+/// A table error that counts breakpoints from 1, as people do.
+fn table_message(e: &TableError) -> String {
+    match *e {
+        TableError::NotIncreasing { index, x_before, x } => format!(
+            "the breakpoints' x must increase strictly, but breakpoint {} has x = {x}, not greater \
+             than the x = {x_before} before it",
+            index + 1
+        ),
+        TableError::NotFinite { index } => {
+            format!("breakpoint {} is not a finite number", index + 1)
+        }
+        TableError::Empty => e.to_string(),
     }
 }

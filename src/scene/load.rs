@@ -10,22 +10,69 @@ pub fn parse(file: &str, source: &str) -> Result<Scene, SceneError> {
     ron::Options::default()
         .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
         .from_str::<Scene>(source)
-        .map_err(|e| {
-            let field = match &e.code {
-                ron::Error::NoSuchStructField { found, .. } => found.to_string(),
-                ron::Error::MissingStructField { field, .. } => field.to_string(),
-                ron::Error::DuplicateStructField { field, .. } => field.to_string(),
-                ron::Error::NoSuchEnumVariant { found, .. } => found.to_string(),
-                _ => String::new(),
-            };
-            SceneError {
-                file: file.to_string(),
-                line: e.span.start.line,
-                column: e.span.start.col,
-                field,
-                message: e.code.to_string(),
-            }
-        })
+        .map_err(|e| parse_error(file, source, &e))
+}
+
+/// A ron error as a scene error: at the first character of the offending text (ron's span may
+/// start at the blank before it), naming the field it is in.
+fn parse_error(file: &str, source: &str, e: &ron::error::SpannedError) -> SceneError {
+    use ron::Error as E;
+    let map = SourceMap::new(file, source);
+    let start = map.offset(e.span.start.line, e.span.start.col);
+    // ron's span of an early end starts right after the last thing written: keep that.
+    let offset = if e.code == E::Eof {
+        start
+    } else {
+        map.skip_blank(start)
+    };
+    let (line, column) = map.position(offset);
+    let here = map.field_at(offset);
+    let field = match &e.code {
+        E::MissingStructField { field, .. } => match here {
+            Some(item) => format!("{item}.{field}"),
+            None => field.to_string(),
+        },
+        E::NoSuchStructField { found, .. } | E::NoSuchEnumVariant { found, .. } => {
+            here.unwrap_or_else(|| found.to_string())
+        }
+        _ => here.unwrap_or_default(),
+    };
+    let mut message = e.code.to_string();
+    let says_what_was_found = matches!(
+        e.code,
+        E::ExpectedArray
+            | E::ExpectedArrayEnd
+            | E::ExpectedBoolean
+            | E::ExpectedComma
+            | E::ExpectedChar
+            | E::ExpectedFloat
+            | E::ExpectedInteger
+            | E::ExpectedOption
+            | E::ExpectedOptionEnd
+            | E::ExpectedMap
+            | E::ExpectedMapColon
+            | E::ExpectedMapEnd
+            | E::ExpectedStructLike
+            | E::ExpectedStructLikeEnd
+            | E::ExpectedNamedStructLike(_)
+            | E::ExpectedUnit
+            | E::ExpectedString
+            | E::ExpectedIdentifier
+            | E::TrailingCharacters
+    );
+    if says_what_was_found {
+        match map.token_at(offset) {
+            Some(token) => message.push_str(&format!(", found `{token}`")),
+            None => message.push_str(", found the end of the file"),
+        }
+    }
+    SceneError {
+        file: file.to_string(),
+        line,
+        column,
+        field,
+        message,
+    }
 }
 
 /// Parses and builds a scene from RON text.

@@ -1,0 +1,377 @@
+//! Broken variants of the default scene: each must be rejected, never panic, and the error must
+//! say where (line and column of the offending text), in which field, and what was expected.
+
+use shiftlab::scene::{SceneError, load_str};
+use shiftlab::sim::Simulation;
+
+const JEEP: &str = include_str!("../scenes/jeep_wj_45rfe_1_2.ron");
+
+/// The default scene with `from` (which must occur exactly once) replaced by `to`.
+fn variant(from: &str, to: &str) -> String {
+    assert_eq!(
+        JEEP.matches(from).count(),
+        1,
+        "`{from}` must occur exactly once in the default scene"
+    );
+    JEEP.replacen(from, to, 1)
+}
+
+/// Line and column (1-based, the column in characters) where `needle` is written in `text`;
+/// `needle` must occur exactly once.
+fn position_of(text: &str, needle: &str) -> (usize, usize) {
+    assert_eq!(
+        text.matches(needle).count(),
+        1,
+        "`{needle}` must occur exactly once in the variant"
+    );
+    let offset = text.find(needle).unwrap();
+    position_at(text, offset)
+}
+
+fn position_at(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
+    (line, column)
+}
+
+/// Loads, builds and constructs the simulation of `text`; the error it must end in.
+fn error_of(text: &str) -> SceneError {
+    let result = std::panic::catch_unwind(|| {
+        let (scene, built) = load_str("bad.ron", text)?;
+        Simulation::new(&scene, built).map(|_| ())
+    });
+    match result {
+        Ok(Err(e)) => e,
+        Ok(Ok(())) => panic!("the bad scene was accepted"),
+        Err(_) => panic!("loading the bad scene panicked instead of returning an error"),
+    }
+}
+
+/// The error is at `at`, about `field`, and its message says each of `says`.
+#[track_caller]
+fn assert_error(e: &SceneError, at: (usize, usize), field: &str, says: &[&str]) {
+    let shown = e.to_string();
+    assert_eq!(e.file, "bad.ron", "{shown}");
+    assert_eq!((e.line, e.column), at, "position of: {shown}");
+    assert_eq!(e.field, field, "field of: {shown}");
+    for s in says {
+        assert!(e.message.contains(s), "`{shown}` should say `{s}`");
+    }
+    let prefix = format!("bad.ron:{}:{}: in `{field}`: ", at.0, at.1);
+    assert!(
+        shown.starts_with(&prefix),
+        "`{shown}` should start with `{prefix}`"
+    );
+}
+
+#[test]
+fn the_default_scene_itself_loads() {
+    let (scene, built) = load_str("good.ron", JEEP).unwrap_or_else(|e| panic!("{e}"));
+    Simulation::new(&scene, built).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn unknown_field() {
+    let text = variant(
+        r#"(name: "turbine", inertia_kgm2: 0.060)"#,
+        r#"(name: "turbine", inertia_kg_m2: 0.060)"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "inertia_kg_m2"),
+        "turbine.inertia_kg_m2",
+        &[
+            "`inertia_kg_m2`",
+            "expected one of",
+            "`inertia_kgm2`",
+            "`speed_rpm`",
+        ],
+    );
+}
+
+#[test]
+fn wrong_type() {
+    let text = variant("mass_kg: 1950", r#"mass_kg: "heavy""#);
+    let e = error_of(&text);
+    // At the value, not at the blank before it where ron's span starts.
+    assert_error(
+        &e,
+        position_of(&text, r#""heavy""#),
+        "vehicle.mass_kg",
+        &["Expected float", r#"found `"heavy"`"#],
+    );
+}
+
+#[test]
+fn negative_inertia() {
+    let text = variant(
+        r#"(name: "turbine", inertia_kgm2: 0.060)"#,
+        r#"(name: "turbine", inertia_kgm2: -0.060)"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "inertia_kgm2: -0.060"),
+        "turbine.inertia_kgm2",
+        &["expected a positive moment of inertia", "-0.06"],
+    );
+}
+
+#[test]
+fn table_not_increasing() {
+    let text = variant("(1000, 330), (1500, 360)", "(1000, 330), (1000, 360)");
+    let e = error_of(&text);
+    // At the offending breakpoint, the third.
+    assert_error(
+        &e,
+        position_of(&text, "(1000, 360)"),
+        "engine.full_load_Nm_vs_rpm",
+        &["must increase strictly", "breakpoint 3", "x = 1000"],
+    );
+}
+
+#[test]
+fn member_connected_to_nothing() {
+    let text = variant(
+        r#"(name: "wheel", inertia_kgm2: 10.0),"#,
+        r#"(name: "wheel", inertia_kgm2: 10.0),
+        (name: "spare", inertia_kgm2: 1.0),"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"(name: "spare""#),
+        "spare",
+        &["`spare` is connected to nothing"],
+    );
+}
+
+#[test]
+fn gear_over_constrains_the_network() {
+    // The lever already ties input_sun to reaction_carrier (ω_si = 3·ω_cr); a second coupling
+    // between them with another ratio can only hold at standstill. It goes between the lever and
+    // the final drive, so the error must blame it and not simply the last coupling.
+    let lever_end = r#"("input_carrier", 1.67),
+        ]),"#;
+    let text = variant(
+        lever_end,
+        &format!(
+            "{lever_end}\n        Gear(name: \"sun_gear\", a: \"input_sun\", b: \"reaction_carrier\", ratio: 2.5),"
+        ),
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"Gear(name: "sun_gear""#),
+        "sun_gear",
+        &[
+            "`sun_gear` over-constrains the network",
+            "to stand still",
+            "`compound_set`",
+            "one independent degree of freedom",
+        ],
+    );
+
+    // With the lever's own ratio the coupling repeats the lever: still one too many.
+    let text = text.replace("ratio: 2.5", "ratio: 3.0");
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"Gear(name: "sun_gear""#),
+        "sun_gear",
+        &["over-constrains", "repeat or contradict"],
+    );
+}
+
+#[test]
+fn unknown_member() {
+    let text = variant(r#"b: "input_sun")"#, r#"b: "input_sunn")"#);
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"b: "input_sunn""#),
+        "sprag.b",
+        &[
+            "no member named `input_sunn`",
+            "members are: engine, turbine, input_sun, input_carrier, reaction_carrier, axle_input, \
+             wheel, vehicle",
+        ],
+    );
+}
+
+#[test]
+fn unknown_member_in_the_transmission() {
+    // Checked while building, so the error has a position in the file (and the file's name).
+    let text = variant(
+        r#"output: "reaction_carrier",
+        throttle"#,
+        r#"output: "reaction_carier",
+        throttle"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"output: "reaction_carier""#),
+        "transmission.output",
+        &["no member named `reaction_carier`", "reaction_carrier"],
+    );
+}
+
+#[test]
+fn unknown_friction_element_in_a_gear() {
+    let text = variant(r#"applied: ["clutch2"]"#, r#"applied: ["clutch3"]"#);
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#""clutch3""#),
+        "second.applied",
+        &[
+            "no friction element named `clutch3`",
+            "friction elements are: sprag, clutch2",
+        ],
+    );
+}
+
+#[test]
+fn converter_table_not_covering_0_to_1() {
+    let text = variant("(0.0, 10.75), (0.1, 10.73)", "(0.1, 10.73)");
+    let e = error_of(&text);
+    // At the first breakpoint, the one that starts too late.
+    assert_error(
+        &e,
+        position_of(&text, "(0.1, 10.73)"),
+        "converter.capacity_factor",
+        &["must cover speed ratio 0..1", "covers 0.1..1"],
+    );
+
+    let text = variant("(0.9, 1.0), (1.0, 1.0),", "(0.9, 1.0), (0.95, 1.0),");
+    let e = error_of(&text);
+    // At the last breakpoint, the one that ends too early.
+    assert_error(
+        &e,
+        position_of(&text, "(0.95, 1.0)"),
+        "converter.torque_ratio",
+        &["must cover speed ratio 0..1", "covers 0..0.95"],
+    );
+}
+
+#[test]
+fn negative_tick() {
+    let text = variant("tick_s: 0.001", "tick_s: -0.001");
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "tick_s: -0.001"),
+        "solver.tick_s",
+        &["expected a control tick between 1e-6 s and 0.1 s", "-0.001"],
+    );
+}
+
+#[test]
+fn unknown_part_kind() {
+    let text = variant(
+        r#"OneWayClutch(name: "sprag""#,
+        r#"SpragClutch(name: "sprag""#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "SpragClutch"),
+        "sprag",
+        &[
+            "`SpragClutch`",
+            "expected one of",
+            "`OneWayClutch`",
+            "`WetClutch`",
+            "`TorqueConverter`",
+        ],
+    );
+}
+
+#[test]
+fn ron_syntax_errors_have_sensible_one_based_positions() {
+    // A missing comma: at the item where the comma was expected.
+    let text = variant(
+        r#"(name: "turbine", inertia_kgm2: 0.060),"#,
+        r#"(name: "turbine", inertia_kgm2: 0.060)"#,
+    );
+    let e = error_of(&text);
+    assert_eq!(
+        (e.line, e.column),
+        position_of(&text, r#"(name: "input_sun""#),
+        "{e}"
+    );
+    assert!(e.message.contains("Expected comma"), "{e}");
+
+    // A cut-off file: at its end.
+    let text = &JEEP[..JEEP.find("torque_ratio:").unwrap()];
+    let e = error_of(text);
+    assert_eq!(
+        (e.line, e.column),
+        position_at(text, text.trim_end().len()),
+        "{e}"
+    );
+    assert!(e.message.contains("end of"), "{e}");
+
+    // Nothing at all, and something that is no scene: the very first character, 1:1.
+    for text in ["", "junk"] {
+        let e = error_of(text);
+        assert_eq!((e.line, e.column), (1, 1), "{e}");
+        assert!(e.message.contains("Scene"), "{e}");
+    }
+
+    // Trailing text after the scene: where it starts.
+    let text = format!("{JEEP}\njunk\n");
+    let e = error_of(&text);
+    assert_eq!((e.line, e.column), position_of(&text, "junk"), "{e}");
+    assert!(e.message.contains("trailing"), "{e}");
+}
+
+#[test]
+fn columns_count_characters_not_bytes() {
+    // Non-ASCII text before the error on the same line: ron counts characters, and so must the
+    // positions of the build checks.
+    let text = variant(
+        r#"(name: "turbine", inertia_kgm2: 0.060)"#,
+        r#"(name: "turbine", /* ω_t, kg·m² */ inertia_kgm2: -0.060)"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "inertia_kgm2: -0.060"),
+        "turbine.inertia_kgm2",
+        &["positive"],
+    );
+
+    let text = variant(
+        r#"(name: "turbine", inertia_kgm2: 0.060)"#,
+        r#"(name: "turbine", /* ω_t, kg·m² */ inertia_kg_m2: 0.060)"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "inertia_kg_m2"),
+        "turbine.inertia_kg_m2",
+        &["expected one of"],
+    );
+}
+
+#[test]
+fn a_repeated_name_points_at_the_repetition() {
+    // Positions come from the item's place in its list, not from a search for its name, so the
+    // second `turbine` is found although the first is written earlier.
+    let text = variant(
+        r#"(name: "wheel", inertia_kgm2: 10.0),"#,
+        r#"(name: "wheel", inertia_kgm2: 10.0),
+        (name: "turbine", inertia_kgm2: 1.0),"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"name: "turbine", inertia_kgm2: 1.0"#),
+        "turbine.name",
+        &["`turbine` is used twice", "must be unique"],
+    );
+}

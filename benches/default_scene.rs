@@ -19,8 +19,12 @@ fn bench(c: &mut Criterion) {
     let coupled = include_str!("../scenes/modelica_coupled_clutches.ron");
     let mut group = c.benchmark_group("end_to_end");
     group.sample_size(20);
-    group.bench_function("jeep_wj_45rfe_1_2", |b| b.iter(|| black_box(run_scene("jeep.ron", jeep))));
-    group.bench_function("modelica_coupled_clutches", |b| b.iter(|| black_box(run_scene("cc.ron", coupled))));
+    group.bench_function("jeep_wj_45rfe_1_2", |b| {
+        b.iter(|| black_box(run_scene("jeep.ron", jeep)))
+    });
+    group.bench_function("modelica_coupled_clutches", |b| {
+        b.iter(|| black_box(run_scene("cc.ron", coupled)))
+    });
     group.finish();
 }
 

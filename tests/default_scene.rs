@@ -22,30 +22,74 @@ fn within(value: f64, reference: f64, relative: f64) -> bool {
 #[test]
 fn phases_and_clutch_energies_match_the_parameter_sheet() {
     let (s, _) = summary();
-    let command = s.shift_commands.first().expect("a shift was commanded").time_s;
+    let command = s
+        .shift_commands
+        .first()
+        .expect("a shift was commanded")
+        .time_s;
     assert!((command - 2.54).abs() < 0.01, "command at {command} s");
     let tp = &s.phases["torque_phase"];
     let ip = &s.phases["inertia_phase"];
-    assert!(within(tp.duration_s, 0.165, 0.02), "torque phase {} s", tp.duration_s);
-    assert!(within(ip.duration_s, 0.500, 0.02), "inertia phase {} s", ip.duration_s);
-    assert!(within(tp.clutch_energy_J, 4.9e3, 0.03), "TP clutch energy {} J", tp.clutch_energy_J);
-    assert!(within(ip.clutch_energy_J, 22.1e3, 0.03), "IP clutch energy {} J", ip.clutch_energy_J);
+    assert!(
+        within(tp.duration_s, 0.165, 0.02),
+        "torque phase {} s",
+        tp.duration_s
+    );
+    assert!(
+        within(ip.duration_s, 0.500, 0.02),
+        "inertia phase {} s",
+        ip.duration_s
+    );
+    assert!(
+        within(tp.clutch_energy_J, 4.9e3, 0.03),
+        "TP clutch energy {} J",
+        tp.clutch_energy_J
+    );
+    assert!(
+        within(ip.clutch_energy_J, 22.1e3, 0.03),
+        "IP clutch energy {} J",
+        ip.clutch_energy_J
+    );
     // Jerk integrals are not part of the acceptance figures, but the sheet gives them (20.2, 15.7).
-    assert!(within(tp.jerk_integral_m2_s5, 20.2, 0.1), "TP jerk {}", tp.jerk_integral_m2_s5);
-    assert!(within(ip.jerk_integral_m2_s5, 15.7, 0.1), "IP jerk {}", ip.jerk_integral_m2_s5);
+    assert!(
+        within(tp.jerk_integral_m2_s5, 20.2, 0.1),
+        "TP jerk {}",
+        tp.jerk_integral_m2_s5
+    );
+    assert!(
+        within(ip.jerk_integral_m2_s5, 15.7, 0.1),
+        "IP jerk {}",
+        ip.jerk_integral_m2_s5
+    );
 }
 
 #[test]
 fn phases_come_in_the_thesis_order_from_network_events() {
     let (s, _) = summary();
     let names: Vec<&str> = s.phase_intervals.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["first", "fill", "torque_phase", "inertia_phase", "second"]);
+    assert_eq!(
+        names,
+        ["first", "fill", "torque_phase", "inertia_phase", "second"]
+    );
     let kinds: Vec<(String, String)> = s
         .events
         .iter()
-        .map(|e| (serde_json::to_value(e.kind).unwrap().as_str().unwrap().to_string(), e.element.clone()))
+        .map(|e| {
+            (
+                serde_json::to_value(e.kind)
+                    .unwrap()
+                    .as_str()
+                    .unwrap()
+                    .to_string(),
+                e.element.clone(),
+            )
+        })
         .collect();
-    let expect = [("engage", "clutch2"), ("overrun", "sprag"), ("lock", "clutch2")];
+    let expect = [
+        ("engage", "clutch2"),
+        ("overrun", "sprag"),
+        ("lock", "clutch2"),
+    ];
     assert_eq!(kinds.len(), expect.len(), "{kinds:?}");
     for (k, e) in kinds.iter().zip(expect) {
         assert_eq!((k.0.as_str(), k.1.as_str()), e);
@@ -62,12 +106,21 @@ fn output_torque_dips_in_the_torque_phase_and_humps_in_the_inertia_phase() {
     let at = |x: f64| torque[t.iter().position(|&y| y >= x).unwrap()];
     let before = at(tp.start_s - 0.01);
     let dip = at(tp.end_s - 0.001);
-    let hump = (0..t.len()).filter(|&i| t[i] > ip.start_s && t[i] < ip.end_s).map(|i| torque[i]).fold(f64::MIN, f64::max);
+    let hump = (0..t.len())
+        .filter(|&i| t[i] > ip.start_s && t[i] < ip.end_s)
+        .map(|i| torque[i])
+        .fold(f64::MIN, f64::max);
     let after = at(ip.end_s + 0.3);
     assert!(dip < 0.8 * before, "no dip: {before} -> {dip}");
-    assert!(hump > after && hump > dip, "no hump: {dip} -> {hump} -> {after}");
+    assert!(
+        hump > after && hump > dip,
+        "no hump: {dip} -> {hump} -> {after}"
+    );
     // In second gear the output torque is lower than in first (ratio 1.67 instead of 3.00).
-    assert!(after < before, "second-gear torque {after} not below first-gear {before}");
+    assert!(
+        after < before,
+        "second-gear torque {after} not below first-gear {before}"
+    );
 }
 
 #[test]
@@ -85,9 +138,18 @@ fn energy_balance_closes() {
 fn same_scene_same_numbers_bit_for_bit() {
     let (a, ra) = summary();
     let (b, rb) = summary();
-    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
     for name in ra.trace.names() {
-        let (x, y) = (ra.trace.column(name).unwrap(), rb.trace.column(name).unwrap());
-        assert!(x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()), "column {name} differs");
+        let (x, y) = (
+            ra.trace.column(name).unwrap(),
+            rb.trace.column(name).unwrap(),
+        );
+        assert!(
+            x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()),
+            "column {name} differs"
+        );
     }
 }

@@ -15,12 +15,29 @@ struct Reference {
 fn reference() -> Reference {
     let text = include_str!("data/CoupledClutches.csv");
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').map(|h| h.trim_matches('"')).collect();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|h| h.trim_matches('"'))
+        .collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (t, w1) = (col("time"), col("J1.w"));
-    let rel = [col("clutch1.w_rel"), col("clutch2.w_rel"), col("clutch3.w_rel")];
-    let mode = [col("clutch1.mode"), col("clutch2.mode"), col("clutch3.mode")];
-    let mut r = Reference { time: vec![], speeds: vec![], modes: vec![] };
+    let rel = [
+        col("clutch1.w_rel"),
+        col("clutch2.w_rel"),
+        col("clutch3.w_rel"),
+    ];
+    let mode = [
+        col("clutch1.mode"),
+        col("clutch2.mode"),
+        col("clutch3.mode"),
+    ];
+    let mut r = Reference {
+        time: vec![],
+        speeds: vec![],
+        modes: vec![],
+    };
     for line in lines {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         // J2 = J1 + w_rel1, J3 = J2 + w_rel2, J4 = J3 + w_rel3 (w_rel = flange_b − flange_a).
@@ -30,7 +47,8 @@ fn reference() -> Reference {
         let j4 = j3 + v[rel[2]];
         r.time.push(v[t]);
         r.speeds.push([j1, j2, j3, j4]);
-        r.modes.push([v[mode[0]] as i32, v[mode[1]] as i32, v[mode[2]] as i32]);
+        r.modes
+            .push([v[mode[0]] as i32, v[mode[1]] as i32, v[mode[2]] as i32]);
     }
     r
 }
@@ -48,29 +66,47 @@ fn speeds_follow_the_reference() {
     let result = run();
     let trace = &result.trace;
     let t = trace.time();
-    let cols: Vec<&[f64]> =
-        ["J1", "J2", "J3", "J4"].iter().map(|m| trace.column(&format!("{m}_speed_rad_s")).unwrap()).collect();
-    let max_w = r.speeds.iter().flat_map(|s| s.iter()).fold(0.0f64, |a, &b| a.max(b.abs()));
+    let cols: Vec<&[f64]> = ["J1", "J2", "J3", "J4"]
+        .iter()
+        .map(|m| trace.column(&format!("{m}_speed_rad_s")).unwrap())
+        .collect();
+    let max_w = r
+        .speeds
+        .iter()
+        .flat_map(|s| s.iter())
+        .fold(0.0f64, |a, &b| a.max(b.abs()));
     let tol = 2e-3 * max_w;
     let mut compared = 0;
     let mut worst = (0.0f64, 0.0, 0);
     for (k, &tr) in r.time.iter().enumerate() {
         // Rows repeat at events (left and right limits); compare only plain grid rows.
-        let repeated = (k > 0 && r.time[k - 1] == tr) || (k + 1 < r.time.len() && r.time[k + 1] == tr);
+        let repeated =
+            (k > 0 && r.time[k - 1] == tr) || (k + 1 < r.time.len() && r.time[k + 1] == tr);
         if repeated || tr > 1.5 {
             continue;
         }
-        let Some(i) = t.iter().position(|&x| (x - tr).abs() < 1e-9) else { continue };
-        for j in 0..4 {
-            let err = (cols[j][i] - r.speeds[k][j]).abs();
+        let Some(i) = t.iter().position(|&x| (x - tr).abs() < 1e-9) else {
+            continue;
+        };
+        for (j, col) in cols.iter().enumerate() {
+            let err = (col[i] - r.speeds[k][j]).abs();
             if err > worst.0 {
                 worst = (err, tr, j + 1);
             }
         }
         compared += 1;
     }
-    assert!(compared > 2900, "only {compared} rows matched the reference grid");
-    assert!(worst.0 <= tol, "J{} off by {} rad/s at t = {} s (tolerance {tol})", worst.2, worst.0, worst.1);
+    assert!(
+        compared > 2900,
+        "only {compared} rows matched the reference grid"
+    );
+    assert!(
+        worst.0 <= tol,
+        "J{} off by {} rad/s at t = {} s (tolerance {tol})",
+        worst.2,
+        worst.0,
+        worst.1
+    );
 }
 
 #[test]
@@ -88,27 +124,58 @@ fn lock_and_break_loose_times_match_the_reference() {
             }
         }
     }
-    assert_eq!(expected.len(), 6, "the reference has 4 locks and 2 break-loose events: {expected:?}");
+    assert_eq!(
+        expected.len(),
+        6,
+        "the reference has 4 locks and 2 break-loose events: {expected:?}"
+    );
     let result = run();
     let ours: Vec<(usize, String, f64)> = result
         .events
         .iter()
-        .filter(|e| matches!(e.kind, shiftlab::network::PlantEventKind::Lock | shiftlab::network::PlantEventKind::BreakLoose))
+        .filter(|e| {
+            matches!(
+                e.kind,
+                shiftlab::network::PlantEventKind::Lock
+                    | shiftlab::network::PlantEventKind::BreakLoose
+            )
+        })
         .map(|e| {
-            let c = e.element.trim_start_matches("clutch").parse::<usize>().unwrap() - 1;
-            let kind = serde_json::to_value(e.kind).unwrap().as_str().unwrap().to_string();
+            let c = e
+                .element
+                .trim_start_matches("clutch")
+                .parse::<usize>()
+                .unwrap()
+                - 1;
+            let kind = serde_json::to_value(e.kind)
+                .unwrap()
+                .as_str()
+                .unwrap()
+                .to_string();
             (c, kind, e.time_s)
         })
         .collect();
-    assert_eq!(ours.len(), expected.len(), "ours: {ours:?}\nreference: {expected:?}");
+    assert_eq!(
+        ours.len(),
+        expected.len(),
+        "ours: {ours:?}\nreference: {expected:?}"
+    );
     for ((c, kind, t), (rc, rkind, rt)) in ours.iter().zip(&expected) {
         assert_eq!((c, kind.as_str()), (rc, *rkind));
-        assert!((t - rt).abs() < 1e-3, "clutch{} {kind} at {t} s, reference {rt} s", c + 1);
+        assert!(
+            (t - rt).abs() < 1e-3,
+            "clutch{} {kind} at {t} s, reference {rt} s",
+            c + 1
+        );
     }
 }
 
 #[test]
 fn energy_balances() {
     let result = run();
-    assert!(result.energy.relative_residual < 1e-6, "{:?}", result.energy);
+    assert!(
+        result.energy.relative_residual < 1e-6,
+        "{:?}",
+        result.energy
+    );
 }

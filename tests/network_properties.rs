@@ -859,12 +859,9 @@ fn parallel_locked_clutches_share_the_torque_evenly() {
 }
 
 /// A locked brake grounds its member: the mode is legitimate (the member is held by the housing,
-/// just as a `Constraint::ground` would hold it), so `frozen` (documented as "members whose speed
-/// this mode forces to zero although nothing grounds them") should be empty. It is not: the
-/// member is reported frozen, and `Plant::resolve` adds a violation of 1e30 to every candidate
-/// mode with a non-empty `frozen`, so a brake can never be chosen locked.
+/// just as a `Constraint::ground` would hold it), so `frozen` must be empty; a brake that could
+/// not be chosen locked would chatter at zero speed.
 #[test]
-#[ignore = "src bug (ModeMatrices::new, network/mode.rs): a locked brake's member is reported frozen"]
 fn a_locked_brake_is_not_a_frozen_member() {
     let mut net = Network {
         members: vec![

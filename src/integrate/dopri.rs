@@ -132,7 +132,13 @@ impl Dopri5 {
         for i in 0..n {
             tmp[i] = y[i] + h * A21 * k1[i];
         }
-        let (k2, k3, k4, k5, k6) = (&mut k2[..n], &mut k3[..n], &mut k4[..n], &mut k5[..n], &mut k6[..n]);
+        let (k2, k3, k4, k5, k6) = (
+            &mut k2[..n],
+            &mut k3[..n],
+            &mut k4[..n],
+            &mut k5[..n],
+            &mut k6[..n],
+        );
         f(t + C2 * h, tmp, k2);
         for i in 0..n {
             tmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
@@ -196,10 +202,23 @@ impl Dopri5 {
         let h = self.h;
         let n = self.n;
         let [_, k3, k4, k5, k6, k7] = &self.k;
-        let (k1, k3, k4, k5, k6, k7) = (&self.k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n], &k7[..n]);
+        let (k1, k3, k4, k5, k6, k7) = (
+            &self.k1[..n],
+            &k3[..n],
+            &k4[..n],
+            &k5[..n],
+            &k6[..n],
+            &k7[..n],
+        );
         let (y, y_new) = (&y[..n], &self.y_new[..n]);
         let [r1, r2, r3, r4, r5] = &mut self.dense;
-        let (r1, r2, r3, r4, r5) = (&mut r1[..n], &mut r2[..n], &mut r3[..n], &mut r4[..n], &mut r5[..n]);
+        let (r1, r2, r3, r4, r5) = (
+            &mut r1[..n],
+            &mut r2[..n],
+            &mut r3[..n],
+            &mut r4[..n],
+            &mut r5[..n],
+        );
         for i in 0..n {
             let dy = y_new[i] - y[i];
             let bspl = h * k1[i] - dy;
@@ -242,7 +261,8 @@ mod tests {
         // y' = −y + sin t, y(0) = 1 has y = 1.5 e^{−t} + (sin t − cos t)/2.
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| dy[0] = -y[0] + t.sin();
         let mut s = Dopri5::new(1, 1, Tolerance { rtol, atol: rtol });
-        let (mut t, mut y, mut h, mut steps) = (0.0, vec![1.0], 1e-3, 0);
+        let (mut t, mut y, mut h, mut steps): (f64, Vec<f64>, f64, usize) =
+            (0.0, vec![1.0], 1e-3, 0);
         while t < 5.0 {
             let h_try = h.min(5.0 - t);
             let out = s.attempt(&mut f, t, &y, h_try);

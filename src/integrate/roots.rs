@@ -17,9 +17,11 @@ pub fn locate<G: FnMut(f64) -> f64>(
             break;
         }
         let mut t = (a * gb - b * ga) / (gb - ga);
-        // Keep clear of the ends so that the bracket shrinks from both sides.
+        // A secant point hugging an end makes no progress (a flat or jumping g): bisect instead.
         let margin = 0.01 * (b - a);
-        t = t.clamp(a + margin, b - margin);
+        if t < a + margin || t > b - margin {
+            t = 0.5 * (a + b);
+        }
         if !t.is_finite() || t <= a || t >= b {
             t = 0.5 * (a + b);
         }

@@ -4,25 +4,25 @@ use nalgebra::{DMatrix, SVD};
 
 /// Relative singular-value threshold below which a direction counts as null.
 const RANK_TOLERANCE: f64 = 1e-10;
-/// The same threshold for the squared singular values of GᵀG.
-const GRAM_RANK_TOLERANCE: f64 = 1e-13;
 
 /// Numerical rank and an orthonormal basis of the null space of `g` (r × n), as an n × k matrix.
+/// Singular values below `RANK_TOLERANCE` of the largest count as zero, the same threshold the
+/// pseudo-inverse uses, so that rank and constraint torques always agree.
 pub fn null_space(g: &DMatrix<f64>) -> (usize, DMatrix<f64>) {
     let n = g.ncols();
     if g.nrows() == 0 {
         return (0, DMatrix::identity(n, n));
     }
-    // SVD of the square Gram matrix GᵀG gives the right singular vectors of G for every n,
-    // including the case r < n where a thin SVD of G would drop the null directions.
-    let gram = g.transpose() * g;
-    let svd = SVD::new(gram, false, true);
+    // Zero rows up to a square matrix: the SVD then returns all n right singular vectors, also
+    // when there are fewer constraints than members.
+    let rows = g.nrows().max(n);
+    let padded = DMatrix::from_fn(rows, n, |i, j| if i < g.nrows() { g[(i, j)] } else { 0.0 });
+    let svd = SVD::new(padded, false, true);
     let v_t = svd.v_t.expect("SVD computed with V");
     let s = &svd.singular_values;
     let s_max = s.iter().cloned().fold(0.0, f64::max);
-    // The Gram matrix squares the singular values: its noise floor is ~1e-16 of the largest.
-    let threshold = GRAM_RANK_TOLERANCE * s_max.max(1e-300);
-    let null_rows: Vec<usize> = (0..n).filter(|&i| s[i] <= threshold).collect();
+    let threshold = RANK_TOLERANCE * s_max.max(1e-300);
+    let null_rows: Vec<usize> = (0..s.len()).filter(|&i| s[i] <= threshold).collect();
     let rank = n - null_rows.len();
     let mut basis = DMatrix::zeros(n, null_rows.len());
     for (col, &row) in null_rows.iter().enumerate() {

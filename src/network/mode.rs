@@ -20,7 +20,9 @@ pub struct ModeMatrices {
     /// True when the locked elements add rows that the others already imply (their torques are
     /// then the minimum-norm split).
     pub redundant: bool,
-    /// Members whose speed this mode forces to zero although nothing grounds them.
+    /// Members whose speed this mode forces to zero although no ground coupling and no locked
+    /// brake holds them directly. Meaningful for the base mode, where it flags couplings that
+    /// contradict each other; in a lock mode a member may stand still behind a braked one.
     pub frozen: Vec<usize>,
     /// P as sparse rows: `accel_rows[i]..accel_rows[i + 1]` index `accel_cols` / `accel_vals`.
     /// Members of separate rigid blocks do not couple: those entries are round-off and dropped.
@@ -76,9 +78,16 @@ impl ModeMatrices {
         let frozen = (0..n)
             .filter(|&j| basis.row(j).norm() < 1e-9)
             .filter(|&j| {
-                !net.constraints
+                let grounded = net
+                    .constraints
                     .iter()
-                    .any(|c| c.terms.len() == 1 && c.terms[0].0 == j)
+                    .any(|c| c.terms.len() == 1 && c.terms[0].0 == j);
+                let braked = net
+                    .frictions
+                    .iter()
+                    .enumerate()
+                    .any(|(i, f)| locked & (1 << i) != 0 && f.b.is_none() && f.a == j);
+                !grounded && !braked
             })
             .collect();
         let to_vec = |a: &DMatrix<f64>| {
@@ -124,7 +133,11 @@ impl ModeMatrices {
     pub fn accelerations(&self, tau: &[f64], out: &mut [f64]) {
         for (i, o) in out.iter_mut().enumerate().take(self.n) {
             let (a, b) = (self.accel_rows[i], self.accel_rows[i + 1]);
-            *o = self.accel_cols[a..b].iter().zip(&self.accel_vals[a..b]).map(|(&j, v)| v * tau[j]).sum();
+            *o = self.accel_cols[a..b]
+                .iter()
+                .zip(&self.accel_vals[a..b])
+                .map(|(&j, v)| v * tau[j])
+                .sum();
         }
     }
 

@@ -543,7 +543,11 @@ impl Plant {
             self.scratch.inputs[c] = self.y[k];
         }
         let n = self.layout.n_members;
-        let ctx = EvalCtx { t: self.t, omega: &self.y[..n], inputs: &self.scratch.inputs };
+        let ctx = EvalCtx {
+            t: self.t,
+            omega: &self.y[..n],
+            inputs: &self.scratch.inputs,
+        };
         for f in self.net.forces.iter_mut() {
             f.on_tick(&ctx);
         }
@@ -555,17 +559,27 @@ impl Plant {
     fn check_and_resolve(&mut self) -> Vec<PlantEvent> {
         self.evaluate_here();
         self.fill_guards_start();
-        if self.g_start.iter().any(|&x| x < 0.0) { self.resolve(None) } else { Vec::new() }
+        if self.g_start.iter().any(|&x| x < 0.0) {
+            self.resolve(None)
+        } else {
+            Vec::new()
+        }
     }
 
     /// Guard values at the current state into `g_start` (see [`guards`]).
     fn fill_guards_start(&mut self) {
         let n = self.layout.n_members;
         let mut g = std::mem::take(&mut self.g_start);
-        guards(&self.net, &self.modes, &self.mode, &self.y[..n], &self.scratch, &mut g);
+        guards(
+            &self.net,
+            &self.modes,
+            &self.mode,
+            &self.y[..n],
+            &self.scratch,
+            &mut g,
+        );
         self.g_start = g;
     }
-
 
     /// Integrates from the current time to `t_end` (the end of the tick); inputs held, signals
     /// evaluated continuously; events located and the mode resolved at each.
@@ -578,15 +592,19 @@ impl Plant {
         while self.t < t_end {
             let mut stop = t_end;
             let mut cap = f64::INFINITY;
-            if let Some(b) = self.channels.next_breakpoint(self.t) {
-                if b <= t_end {
-                    stop = b;
-                    cap = b - 1e-12 * b.abs().max(1.0);
-                }
+            if let Some(b) = self.channels.next_breakpoint(self.t)
+                && b <= t_end
+            {
+                stop = b;
+                cap = b - 1e-12 * b.abs().max(1.0);
             }
             let h = self.h.min(stop - self.t).min(self.opts.max_step_s);
             // Do not leave a sliver before the stop.
-            let h = if stop - self.t - h < 1e-12 * stop.abs().max(1.0) { stop - self.t } else { h };
+            let h = if stop - self.t - h < 1e-12 * stop.abs().max(1.0) {
+                stop - self.t
+            } else {
+                h
+            };
             if h <= 1e-14 * self.t.abs().max(1.0) {
                 if stop - self.t <= 1e-12 * stop.abs().max(1.0) {
                     self.t = stop;
@@ -595,11 +613,17 @@ impl Plant {
                     }
                     continue;
                 }
-                return Err(PlantError::StepUnderflow { time_s: self.t, mode: self.mode_name() });
+                return Err(PlantError::StepUnderflow {
+                    time_s: self.t,
+                    mode: self.mode_name(),
+                });
             }
             steps += 1;
             if steps > self.opts.max_steps_per_tick {
-                return Err(PlantError::StepBudget { time_s: self.t, steps: self.opts.max_steps_per_tick });
+                return Err(PlantError::StepBudget {
+                    time_s: self.t,
+                    steps: self.opts.max_steps_per_tick,
+                });
             }
             let outcome = {
                 let rhs = rhs!(self, cap);
@@ -615,10 +639,18 @@ impl Plant {
             }
             // The scratch now holds inputs and torques at the step's end (its last stage).
             let mut g_end = std::mem::take(&mut self.g_end);
-            guards(&self.net, &self.modes, &self.mode, &self.solver.y_new[..n], &self.scratch, &mut g_end);
+            guards(
+                &self.net,
+                &self.modes,
+                &self.mode,
+                &self.solver.y_new[..n],
+                &self.scratch,
+                &mut g_end,
+            );
             self.solver.accept(&self.y);
             self.stats.steps += 1;
-            let first_crossing = (0..g_end.len()).find(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0);
+            let first_crossing =
+                (0..g_end.len()).find(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0);
             if first_crossing.is_none() {
                 self.y.copy_from_slice(&self.solver.y_new);
                 self.t += h;
@@ -640,14 +672,15 @@ impl Plant {
             let (t0, _) = self.solver.last_step();
             let t1 = t0 + h;
             let mut first = (t1, 0usize);
-            for i in 0..g_end.len() {
-                if !(self.g_start[i] >= 0.0 && g_end[i] < 0.0) {
-                    continue;
-                }
-                let (gi0, gi1) = (self.g_start[i], g_end[i]);
+            let crossings: Vec<(usize, f64, f64)> = (0..g_end.len())
+                .filter(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0)
+                .map(|i| (i, self.g_start[i], g_end[i]))
+                .collect();
+            for (i, gi0, gi1) in crossings {
                 // The right end of the bracket: the crossing has just happened there, so the new
                 // mode's conditions hold (an engagement is positive, a slip has reached zero).
-                let (_, root) = roots::locate(|t| self.guard_at(t, i, cap), t0, gi0, t1, gi1, TIME_TOL);
+                let (_, root) =
+                    roots::locate(|t| self.guard_at(t, i, cap), t0, gi0, t1, gi1, TIME_TOL);
                 if root < first.0 {
                     first = (root, i);
                 }
@@ -664,11 +697,18 @@ impl Plant {
             let changed = self.resolve(Some(element));
             mode_changes += changed.len().max(1);
             if mode_changes > self.opts.max_events_per_tick {
-                let names: Vec<&str> = changed.iter().map(|e| self.net.frictions[e.element].name.as_str()).collect();
+                let names: Vec<&str> = changed
+                    .iter()
+                    .map(|e| self.net.frictions[e.element].name.as_str())
+                    .collect();
                 return Err(PlantError::Zeno {
                     time_s: self.t,
                     events: self.opts.max_events_per_tick,
-                    elements: if names.is_empty() { self.net.frictions[element].name.clone() } else { names.join(", ") },
+                    elements: if names.is_empty() {
+                        self.net.frictions[element].name.clone()
+                    } else {
+                        names.join(", ")
+                    },
                 });
             }
             events.extend(changed);
@@ -724,7 +764,14 @@ impl Plant {
         rhs.eval(&mut self.scratch, t, &y, &mut dy);
         let n = self.layout.n_members;
         let mut g = std::mem::take(&mut self.g_end);
-        guards(&self.net, &self.modes, &self.mode, &y[..n], &self.scratch, &mut g);
+        guards(
+            &self.net,
+            &self.modes,
+            &self.mode,
+            &y[..n],
+            &self.scratch,
+            &mut g,
+        );
         let value = g[i];
         self.g_end = g;
         self.y_tmp = y;
@@ -829,9 +876,6 @@ impl Plant {
                     }
                     _ => {}
                 }
-                if m.dof == 0 || !m.frozen.is_empty() {
-                    violation += 1e30;
-                }
             }
             // Prefer valid modes, then more locked elements, then the current modes.
             let same = choice
@@ -859,8 +903,7 @@ impl Plant {
         let new_locked = Self::lock_set(&new_modes);
         let energy = self.friction_energy();
         let mut events = Vec::new();
-        for i in 0..nf {
-            let (old, new) = (self.modes[i], new_modes[i]);
+        for (i, (&old, &new)) in self.modes.iter().zip(&new_modes).enumerate() {
             if old == new {
                 continue;
             }
@@ -1034,35 +1077,31 @@ fn guards(
     out: &mut Vec<f64>,
 ) {
     out.clear();
-    let values = net.frictions
-        .iter()
-        .enumerate()
-        .map(|(i, f)| {
-            let one_way = matches!(f.law, FrictionLaw::OneWay);
-            match modes[i] {
-                FrictionMode::Locked => {
-                    let lam = mode.lock_torque(i, &s.tau).unwrap_or(0.0);
-                    if one_way {
-                        // Carried torque −λ must stay ≥ 0 (small slack against round-off).
-                        -lam + 1e-9
-                    } else {
-                        f.law.static_capacity(&s.inputs) - lam.abs() + 1e-9
-                    }
-                }
-                FrictionMode::Slipping(sign) => {
-                    let slip_guard = sign * f.slip(omega);
-                    let engaged = f.law.engagement(&s.inputs);
-                    slip_guard.min(engaged)
-                }
-                FrictionMode::Free => {
-                    if one_way {
-                        -f.slip(omega)
-                    } else {
-                        -f.law.engagement(&s.inputs)
-                    }
+    let values = net.frictions.iter().enumerate().map(|(i, f)| {
+        let one_way = matches!(f.law, FrictionLaw::OneWay);
+        match modes[i] {
+            FrictionMode::Locked => {
+                let lam = mode.lock_torque(i, &s.tau).unwrap_or(0.0);
+                if one_way {
+                    // Carried torque −λ must stay ≥ 0 (small slack against round-off).
+                    -lam + 1e-9
+                } else {
+                    f.law.static_capacity(&s.inputs) - lam.abs() + 1e-9
                 }
             }
-        })
-        ;
+            FrictionMode::Slipping(sign) => {
+                let slip_guard = sign * f.slip(omega);
+                let engaged = f.law.engagement(&s.inputs);
+                slip_guard.min(engaged)
+            }
+            FrictionMode::Free => {
+                if one_way {
+                    -f.slip(omega)
+                } else {
+                    -f.law.engagement(&s.inputs)
+                }
+            }
+        }
+    });
     out.extend(values);
 }

@@ -8,8 +8,9 @@ use crate::math::Table1;
 ///
 /// When the turbine runs faster than the pump (coasting, SR > 1) the flow reverses: the turbine
 /// drives the pump through the same capacity table read at the inverse speed ratio, with torque
-/// ratio 1 (a fluid coupling), which is continuous with the drive branch at SR = 1 where
-/// `f_t(1) = 1`. A stalled turbine (SR = 0) is the table's first row.
+/// ratio 1 (a fluid coupling). The two branches mirror each other at SR = 1: the torque changes
+/// sign there, by `2·(ω/f_c(1))²`, which a table with a large `f_c(1)` keeps small (about 9 N·m at
+/// 4000 rpm for the default converter). A stalled turbine (SR = 0) is the table's first row.
 #[derive(Debug, Clone)]
 pub struct TorqueConverter {
     /// Part name.
@@ -118,7 +119,10 @@ mod tests {
         let c = converter();
         let below = c.torques(100.0, 100.0 - 1e-9);
         let above = c.torques(100.0, 100.0 + 1e-9);
-        assert!((below.0 - above.0).abs() < 1e-6 && (below.1 - above.1).abs() < 1e-6);
+        // Mirror images: the pump-driven branch and the coasting branch meet with opposite signs
+        // at the capacity of SR = 1, (100 / 200)² = 0.25 N·m.
+        assert!((below.0 - 0.25).abs() < 1e-6 && (above.0 + 0.25).abs() < 1e-6);
+        assert!((below.1 - 0.25).abs() < 1e-6 && (above.1 + 0.25).abs() < 1e-6);
         for &(wp, wt) in &[(100.0, 50.0), (100.0, 130.0), (20.0, 300.0), (-50.0, -10.0)] {
             let (t_p, t_t) = c.torques(wp, wt);
             assert!(t_p * wp - t_t * wt >= -1e-9, "power created at {wp}, {wt}");

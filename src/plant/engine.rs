@@ -161,7 +161,11 @@ impl ForceElement for Engine {
         let fr = self.friction.eval(w.abs());
         let wp = w.max(0.0);
         let f = self.part_load.eval(self.effective_throttle(state), wp);
-        let fr_map = if wp == w.abs() { fr } else { self.friction.eval(wp) };
+        let fr_map = if wp == w.abs() {
+            fr
+        } else {
+            self.friction.eval(wp)
+        };
         let indicated = f * (self.full_load.eval(wp) + fr_map) * (1.0 - self.spark_cut(ctx));
         let friction = fr * w.signum();
         tau[self.member] += indicated - friction;

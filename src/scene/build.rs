@@ -239,7 +239,7 @@ impl Builder<'_> {
             coupling_ends.push(net.constraints.len());
         }
         let grade = s.road.grade_rad;
-        if !(grade.abs() < 0.8) {
+        if grade.is_nan() || grade.abs() >= 0.8 {
             return Err(self.map.error_path(
                 &[Step::Field("road"), Step::Field("grade_rad")],
                 "road.grade_rad",
@@ -494,17 +494,18 @@ impl Builder<'_> {
             ("output", &sensors.output),
             ("vehicle", &sensors.vehicle),
         ] {
-            if let Some(n) = name {
-                if net.member(n).is_none() {
-                    return Err(err(field, unknown("member", n, member_names(net))));
-                }
+            if let Some(n) = name
+                && net.member(n).is_none()
+            {
+                return Err(err(field, unknown("member", n, member_names(net))));
             }
         }
-        if let Some(part) = &sensors.output_torque {
-            if net.force(part).is_none() && net.friction(part).is_none() {
-                let parts = self.scene.parts.iter().map(|p| p.name()).collect();
-                return Err(err("output_torque", unknown("part", part, parts)));
-            }
+        if let Some(part) = &sensors.output_torque
+            && net.force(part).is_none()
+            && net.friction(part).is_none()
+        {
+            let parts = self.scene.parts.iter().map(|p| p.name()).collect();
+            return Err(err("output_torque", unknown("part", part, parts)));
         }
         Ok(())
     }
@@ -614,7 +615,7 @@ impl Builder<'_> {
                 let r = self.member(net, name, "ring", ring)?;
                 let c = self.member(net, name, "carrier", carrier)?;
                 self.positive(name, "sun_teeth", *sun_teeth, "tooth count")?;
-                if !(ring_teeth > sun_teeth) {
+                if ring_teeth.is_nan() || ring_teeth <= sun_teeth {
                     return Err(self.err(name, "ring_teeth", format!("expected more ring teeth than sun teeth, got {ring_teeth} <= {sun_teeth}")));
                 }
                 net.constraints.push(Constraint::planetary(

@@ -49,7 +49,7 @@ pub enum Step<'s> {
 pub struct SourceMap<'a> {
     file: &'a str,
     source: &'a str,
-    /// The span tree; `None` if the text does not even lex as RON.
+    /// The span tree; `None` if the text is not RON.
     root: Option<Node>,
 }
 
@@ -182,41 +182,6 @@ impl<'a> SourceMap<'a> {
             break;
         }
         (!label.is_empty()).then_some(label)
-    }
-
-    /// The error at the first place where `needle` is written after the first `anchor` (an
-    /// item's quoted name, then a field inside it); the file start if neither is found. Prefer
-    /// [`SourceMap::error_path`], which cannot land on another item of the same name.
-    pub fn error_at(
-        &self,
-        anchor: Option<&str>,
-        needle: Option<&str>,
-        field: &str,
-        message: String,
-    ) -> SceneError {
-        let mut offset = 0;
-        if let Some(a) = anchor {
-            if let Some(i) = self.source.find(&format!("\"{a}\"")) {
-                offset = i;
-                if let Some(n) = needle {
-                    if let Some(j) = self.source[i..].find(n) {
-                        offset = i + j;
-                    }
-                }
-            }
-        } else if let Some(n) = needle {
-            if let Some(i) = self.source.find(n) {
-                offset = i;
-            }
-        }
-        let (line, column) = self.position(offset);
-        SceneError {
-            file: self.file.to_string(),
-            line,
-            column,
-            field: field.to_string(),
-            message,
-        }
     }
 }
 

@@ -121,7 +121,7 @@ pub fn record(
     mut rec: ResMut<Recorder>,
     state: Option<Res<ShiftState>>,
 ) {
-    if clock.tick % rec.every != 0 {
+    if !clock.tick.is_multiple_of(rec.every) {
         return;
     }
     let phase = state

@@ -7,14 +7,24 @@
 //! * [`filters`]: five-sample moving average (ch. 4.3.2) and the exact first-order lag
 //!   of the clutch actuator (eq. 4.5);
 //! * [`noise`]: seeded band-limited white noise for the torque measurement (ch. 4.3.2);
-//! * [`reference`](mod@reference): per-phase torque reference ramps (ch. 4.3.1).
+//! * [`reference`](mod@reference): per-phase torque reference ramps (ch. 4.3.1);
+//! * [`sensor`]: the output-shaft torque sensor with noise and moving average (ch. 4.3.2).
+//!
+//! The controller itself, [`upshift`], combines them: per-phase pressure PIDs against reference
+//! ramps and the engine torque-reduction controllers.
 
 pub mod filters;
 pub mod noise;
 pub mod pid;
 pub mod reference;
+pub mod sensor;
+pub mod upshift;
 
 pub use filters::{FirstOrderLag, MovingAverage};
 pub use noise::{BandLimitedWhiteNoise, NoiseConfig};
 pub use pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
 pub use reference::Ramp;
+pub use sensor::{TorqueSensor, TorqueSensorSpec};
+pub use upshift::{
+    ControlInputs, ControlOutputs, ShiftStage, UpshiftControlSpec, UpshiftController,
+};

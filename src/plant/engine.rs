@@ -42,6 +42,8 @@ pub struct Engine {
     pub throttle: ChannelId,
     /// Spark-cut channel: fraction of indicated torque removed at once (0..max).
     pub spark_cut: Option<ChannelId>,
+    /// Throttle-reduction channel: throttle a controller takes off the driver's (0..1).
+    pub throttle_reduction: Option<ChannelId>,
     /// Largest spark cut, fraction (the thesis: 30 %).
     pub spark_cut_max: f64,
     /// Transport delay from throttle to torque, s.
@@ -81,6 +83,7 @@ impl Engine {
             part_load,
             throttle,
             spark_cut,
+            throttle_reduction: None,
             spark_cut_max,
             dead_time_s,
             torque_lag_s,
@@ -116,7 +119,10 @@ impl Engine {
     }
 
     fn throttle_command(&self, ctx: &EvalCtx) -> f64 {
-        let driver = ctx.input(self.throttle).clamp(0.0, 1.0);
+        let reduction = self
+            .throttle_reduction
+            .map_or(0.0, |c| ctx.input(c).clamp(0.0, 1.0));
+        let driver = (ctx.input(self.throttle) - reduction).clamp(0.0, 1.0);
         match &self.idle {
             Some(idle) => {
                 let w = ctx.omega[self.member];

@@ -458,7 +458,11 @@ impl Builder<'_> {
                 path.extend(table_index(&e).map(Step::Index));
                 return Err(err(&path, &label(field), table_message(&e)));
             }
-            let ActuatorSpec::OpenLoop { channel, profile } = &sh.actuator;
+            let (channel, profile) = sh.actuator.command_profile();
+            let profile_field = match &sh.actuator {
+                ActuatorSpec::OpenLoop { .. } => "profile",
+                ActuatorSpec::TorqueSensor(_) => "fill",
+            };
             let actuator = |field: &'static str| {
                 let mut path = at("actuator").to_vec();
                 path.push(Step::Field(field));
@@ -471,9 +475,42 @@ impl Builder<'_> {
                     unknown("channel", channel, channel_names()),
                 ));
             }
-            profile
-                .validate()
-                .map_err(|m| err(&actuator("profile"), &label("actuator.profile"), m))?;
+            profile.validate().map_err(|m| {
+                err(
+                    &actuator(profile_field),
+                    &label(&format!("actuator.{profile_field}")),
+                    m,
+                )
+            })?;
+            if let ActuatorSpec::TorqueSensor(spec) = &sh.actuator {
+                spec.validate()
+                    .map_err(|m| err(&at("actuator"), &label("actuator"), m))?;
+                for (field, engine) in [("spark", &spec.spark), ("throttle", &spec.throttle)] {
+                    if let Some(e) = engine
+                        && channels.find(&e.channel).is_none()
+                    {
+                        return Err(err(
+                            &actuator(field),
+                            &label(&format!("actuator.{field}.channel")),
+                            unknown("channel", &e.channel, channel_names()),
+                        ));
+                    }
+                }
+                let column = format!("{}_torque_Nm", spec.sensor.part);
+                let measurable = net
+                    .forces
+                    .iter()
+                    .any(|f| f.output_names().contains(&column))
+                    || net.frictions.iter().any(|f| f.name == spec.sensor.part);
+                if !measurable {
+                    let parts: Vec<&str> = net.forces.iter().map(|f| f.name()).collect();
+                    return Err(err(
+                        &actuator("sensor"),
+                        &label("actuator.sensor.part"),
+                        unknown("part with a torque output", &spec.sensor.part, parts),
+                    ));
+                }
+            }
         }
         Ok(())
     }
@@ -715,6 +752,7 @@ impl Builder<'_> {
                 member,
                 throttle,
                 spark_cut,
+                throttle_reduction,
                 full_load_Nm_vs_rpm,
                 friction_Nm_vs_rpm,
                 part_load,
@@ -729,6 +767,10 @@ impl Builder<'_> {
                 let cut = spark_cut
                     .as_ref()
                     .map(|c| self.channel(ch, name, "spark_cut", c))
+                    .transpose()?;
+                let reduction = throttle_reduction
+                    .as_ref()
+                    .map(|c| self.channel(ch, name, "throttle_reduction", c))
                     .transpose()?;
                 let full =
                     self.table(name, "full_load_Nm_vs_rpm", &[], full_load_Nm_vs_rpm, RPM)?;
@@ -781,7 +823,7 @@ impl Builder<'_> {
                     gain: i.gain,
                     max_throttle: i.max_throttle,
                 });
-                net.forces.push(Box::new(Engine::new(
+                let mut engine = Engine::new(
                     name.clone(),
                     m,
                     full,
@@ -794,7 +836,9 @@ impl Builder<'_> {
                     *torque_lag_s,
                     *initial_throttle,
                     idle,
-                )));
+                );
+                engine.throttle_reduction = reduction;
+                net.forces.push(Box::new(engine));
             }
             PartSpec::TorqueConverter {
                 name,

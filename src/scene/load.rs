@@ -8,7 +8,10 @@ use std::path::Path;
 /// Parses a scene from RON text; `file` names it in errors.
 pub fn parse(file: &str, source: &str) -> Result<Scene, SceneError> {
     ron::Options::default()
-        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .with_default_extension(
+            ron::extensions::Extensions::IMPLICIT_SOME
+                | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
+        )
         .from_str::<Scene>(source)
         .map_err(|e| parse_error(file, source, &e))
 }

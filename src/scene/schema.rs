@@ -207,6 +207,9 @@ pub enum PartSpec {
         throttle: String,
         #[serde(default)]
         spark_cut: Option<String>,
+        /// Channel of throttle taken off the driver's throttle by a controller.
+        #[serde(default)]
+        throttle_reduction: Option<String>,
         /// Full-load brake torque, (rpm, N·m).
         full_load_Nm_vs_rpm: Vec<(f64, f64)>,
         /// Friction torque, (rpm, N·m).
@@ -432,6 +435,19 @@ pub enum ActuatorSpec {
     /// Open loop: at the command, `channel` follows `profile` (time since the command); e.g. a
     /// fill delay then eq. 3.46: `Rise(delay_s: 0.1, p0: 650000, tau_s: 0.3)`.
     OpenLoop { channel: String, profile: Signal },
+    /// Closed loop on the output-shaft torque sensor (thesis ch. 4.3): fill profile, then
+    /// per-phase pressure PIDs against reference ramps and engine torque reduction.
+    TorqueSensor(Box<crate::control::UpshiftControlSpec>),
+}
+
+impl ActuatorSpec {
+    /// The channel the actuator drives and the profile it starts at the shift command.
+    pub fn command_profile(&self) -> (&str, &Signal) {
+        match self {
+            ActuatorSpec::OpenLoop { channel, profile } => (channel, profile),
+            ActuatorSpec::TorqueSensor(spec) => (&spec.channel, &spec.fill),
+        }
+    }
 }
 
 /// Which parts the vehicle-level trace columns come from.

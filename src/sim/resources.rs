@@ -81,6 +81,34 @@ pub struct RunStatus {
     pub error: Option<String>,
 }
 
+/// A closed-loop shift controller on a shift's entity, with where it reads and writes.
+#[derive(Component, Debug)]
+pub struct UpshiftControl {
+    /// The controller.
+    pub controller: crate::control::UpshiftController,
+    /// Pressure channel of the on-coming clutch.
+    pub pressure: crate::plant::ChannelId,
+    /// Spark-cut channel, if the controller cuts spark.
+    pub spark: Option<crate::plant::ChannelId>,
+    /// Throttle-reduction channel, if the controller reduces throttle.
+    pub throttle: Option<crate::plant::ChannelId>,
+    /// Index of the measured torque among the plant's outputs.
+    pub sensor_output: usize,
+    /// The on-coming friction element (its slip drives the engine controllers).
+    pub on_coming: usize,
+    /// First of this controller's five columns in [`ControlColumns`].
+    pub first_column: usize,
+}
+
+/// Trace columns that controllers fill each tick (reference torque, commands).
+#[derive(Resource, Debug, Clone, Default)]
+pub struct ControlColumns {
+    /// Column names, with units.
+    pub names: Vec<String>,
+    /// Values of the current tick.
+    pub values: Vec<f64>,
+}
+
 /// The trace being recorded and how to fill a row.
 #[derive(Resource, Debug)]
 pub struct Recorder {

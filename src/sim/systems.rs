@@ -74,6 +74,71 @@ pub fn open_loop_actuators(
     }
 }
 
+/// Closed-loop shift controllers: sample the torque sensor and compute the commands.
+pub fn upshift_controllers(
+    clock: Res<Clock>,
+    mut plant: ResMut<PlantRes>,
+    state: Option<Res<ShiftState>>,
+    mut controllers: Query<(Entity, &mut UpshiftControl)>,
+    mut columns: ResMut<ControlColumns>,
+    mut outputs: Local<Vec<f64>>,
+) {
+    use crate::control::{ControlInputs, ShiftStage};
+    use crate::shift::Phase;
+    if controllers.is_empty() {
+        return;
+    }
+    let t = clock.now();
+    outputs.clear();
+    plant.0.probe().outputs(&mut outputs);
+    for (entity, mut c) in &mut controllers {
+        let stage = match state
+            .as_ref()
+            .and_then(|s| s.active.as_ref().map(|a| (a, &s.phase)))
+        {
+            Some((active, phase)) if active.shift == entity => match phase {
+                Phase::Fill => ShiftStage::Fill,
+                Phase::TorquePhase => ShiftStage::Torque,
+                Phase::InertiaPhase => ShiftStage::Inertia,
+                Phase::Gear(_) => ShiftStage::Locked,
+            },
+            _ => ShiftStage::Locked,
+        };
+        let p = &plant.0;
+        let inputs = ControlInputs {
+            t_s: t,
+            stage,
+            torque_Nm: outputs[c.sensor_output],
+            slip_rad_s: p.net.frictions[c.on_coming].slip(p.speeds()),
+            pressure_now_Pa: p.channels.get(c.pressure).source_value(t),
+        };
+        let out = c.controller.tick(inputs);
+        let k = c.first_column;
+        columns.values[k] = out.measured_Nm;
+        columns.values[k + 1] = out.reference_Nm;
+        columns.values[k + 2] = out.pressure_Pa.unwrap_or(inputs.pressure_now_Pa);
+        columns.values[k + 3] = out.spark_cut.unwrap_or(0.0);
+        columns.values[k + 4] = out.throttle_reduction.unwrap_or(0.0);
+    }
+}
+
+/// Closed-loop actuators: write the controllers' commands into their channels, held for the tick.
+pub fn closed_loop_actuators(controllers: Query<&UpshiftControl>, mut plant: ResMut<PlantRes>) {
+    for c in &controllers {
+        let out = c.controller.outputs();
+        let channels = &mut plant.0.channels;
+        if let Some(p) = out.pressure_Pa {
+            channels.set_held(c.pressure, p);
+        }
+        if let (Some(ch), Some(v)) = (c.spark, out.spark_cut) {
+            channels.set_held(ch, v);
+        }
+        if let (Some(ch), Some(v)) = (c.throttle, out.throttle_reduction) {
+            channels.set_held(ch, v);
+        }
+    }
+}
+
 /// Integrates the plant over the tick and publishes its events.
 pub fn step_plant(
     mut clock: ResMut<Clock>,
@@ -120,6 +185,7 @@ pub fn record(
     mut plant: ResMut<PlantRes>,
     mut rec: ResMut<Recorder>,
     state: Option<Res<ShiftState>>,
+    columns: Res<ControlColumns>,
 ) {
     if !clock.tick.is_multiple_of(rec.every) {
         return;
@@ -128,11 +194,17 @@ pub fn record(
         .as_ref()
         .map_or("none", |s| s.phase.name())
         .to_string();
-    record_row(&mut plant.0, &mut rec, &phase);
+    record_row(&mut plant.0, &mut rec, &phase, &columns.values);
 }
 
 /// Appends the row of the plant's current state to the recorder.
-pub fn record_row(plant: &mut crate::network::Plant, rec: &mut Recorder, phase: &str) {
+/// `control` holds the controllers' columns of the tick.
+pub fn record_row(
+    plant: &mut crate::network::Plant,
+    rec: &mut Recorder,
+    phase: &str,
+    control: &[f64],
+) {
     const TO_RPM: f64 = 30.0 / std::f64::consts::PI;
     let t = plant.time();
     let probe = plant.probe();
@@ -162,6 +234,7 @@ pub fn record_row(plant: &mut crate::network::Plant, rec: &mut Recorder, phase: 
         rec.row.push(a);
         rec.row.push(jerk);
     }
+    rec.row.extend_from_slice(control);
     let row = std::mem::take(&mut rec.row);
     rec.trace.push_row(&row, phase);
     rec.row = row;

@@ -87,6 +87,7 @@ impl Simulation {
             field: item.to_string(),
             message: msg,
         };
+        let mut pending_controllers = Vec::new();
         if let Some(tx) = &scene.transmission {
             let output = net
                 .member(&tx.output)
@@ -145,7 +146,7 @@ impl Simulation {
                         e.to_string(),
                     )
                 })?;
-                let crate::scene::schema::ActuatorSpec::OpenLoop { channel, profile } = &s.actuator;
+                let (channel, profile) = s.actuator.command_profile();
                 let channel = built.channels.find(channel).ok_or_else(|| {
                     err(
                         "transmission.shifts.actuator.channel",
@@ -155,17 +156,22 @@ impl Simulation {
                 profile
                     .validate()
                     .map_err(|m| err("transmission.shifts.actuator.profile", m))?;
-                world.spawn(ShiftPlan {
-                    from: s.from.clone(),
-                    to: s.to.clone(),
-                    off_going: off,
-                    on_coming: on,
-                    schedule,
-                    actuator: OpenLoopProfile {
-                        channel,
-                        profile: profile.clone(),
-                    },
-                });
+                let entity = world
+                    .spawn(ShiftPlan {
+                        from: s.from.clone(),
+                        to: s.to.clone(),
+                        off_going: off,
+                        on_coming: on,
+                        schedule,
+                        actuator: OpenLoopProfile {
+                            channel,
+                            profile: profile.clone(),
+                        },
+                    })
+                    .id();
+                if let crate::scene::schema::ActuatorSpec::TorqueSensor(spec) = &s.actuator {
+                    pending_controllers.push((entity, (**spec).clone(), on));
+                }
             }
             world.insert_resource(TransmissionIo { output, throttle });
             world.insert_resource(ShiftState::new(&tx.initial_gear));
@@ -229,6 +235,59 @@ impl Simulation {
         if vehicle.is_some() {
             names.extend(["vehicle_speed_m_s", "accel_m_s2", "jerk_m_s3"].map(String::from));
         }
+        let mut columns = ControlColumns::default();
+        for (entity, spec, on) in pending_controllers {
+            let find = |name: &str| {
+                plant.channels.find(name).ok_or_else(|| {
+                    err(
+                        "transmission.shifts.actuator",
+                        format!("no channel `{name}`"),
+                    )
+                })
+            };
+            let pressure = find(&spec.channel)?;
+            let spark = spec.spark.as_ref().map(|e| find(&e.channel)).transpose()?;
+            let throttle = spec
+                .throttle
+                .as_ref()
+                .map(|e| find(&e.channel))
+                .transpose()?;
+            let column = format!("{}_torque_Nm", spec.sensor.part);
+            let sensor_output =
+                output_names
+                    .iter()
+                    .position(|n| *n == column)
+                    .ok_or_else(|| {
+                        err(
+                            "transmission.shifts.actuator.sensor.part",
+                            format!("no part reports `{column}`"),
+                        )
+                    })?;
+            spec.validate()
+                .map_err(|m| err("transmission.shifts.actuator", m))?;
+            let clutch = plant.net.frictions[on].name.clone();
+            let first_column = columns.names.len();
+            for suffix in [
+                "torque_measured_Nm",
+                "torque_reference_Nm",
+                "pressure_command_Pa",
+                "spark_cut_command",
+                "throttle_reduction_command",
+            ] {
+                columns.names.push(format!("{clutch}_{suffix}"));
+            }
+            world.entity_mut(entity).insert(UpshiftControl {
+                controller: crate::control::UpshiftController::new(spec, built.tick_s),
+                pressure,
+                spark,
+                throttle,
+                sensor_output,
+                on_coming: on,
+                first_column,
+            });
+        }
+        columns.values = vec![f64::NAN; columns.names.len()];
+        names.extend(columns.names.iter().cloned());
         let clock = Clock {
             tick: 0,
             tick_s: built.tick_s,
@@ -247,6 +306,7 @@ impl Simulation {
             outputs: Vec::new(),
         });
         world.insert_resource(PlantRes(plant));
+        world.insert_resource(columns);
         world.insert_resource(clock);
         world.insert_resource(Sensors::default());
         world.insert_resource(EventLog::default());
@@ -273,7 +333,10 @@ impl Simulation {
             systems::shift_schedule
                 .run_if(resource_exists::<ShiftState>)
                 .in_set(TickSet::ShiftLogic),
-            systems::open_loop_actuators.in_set(TickSet::Actuators),
+            systems::upshift_controllers.in_set(TickSet::Control),
+            (systems::open_loop_actuators, systems::closed_loop_actuators)
+                .chain()
+                .in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),
             systems::track_phases.in_set(TickSet::Phases),
             systems::record.in_set(TickSet::Record),
@@ -284,8 +347,9 @@ impl Simulation {
             let phase = world
                 .get_resource::<ShiftState>()
                 .map_or("none".to_string(), |s| s.phase.name().to_string());
+            let control = world.resource::<ControlColumns>().values.clone();
             let mut plant = world.resource_mut::<PlantRes>();
-            systems::record_row(&mut plant.0, &mut rec, &phase);
+            systems::record_row(&mut plant.0, &mut rec, &phase, &control);
         });
         Ok(sim)
     }

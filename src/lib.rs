@@ -1,5 +1,6 @@
 //! shiftlab: an entity-component-system plant framework for automatic-transmission drivetrains.
 
+pub mod batch;
 pub mod control;
 pub mod integrate;
 pub mod math;

@@ -86,14 +86,6 @@ pub enum AntiWindup {
     },
 }
 
-fn neg_infinity() -> f64 {
-    f64::NEG_INFINITY
-}
-
-fn infinity() -> f64 {
-    f64::INFINITY
-}
-
 /// Tuning of a [`Pid`]. Units follow the signals: for the thesis's pressure controller
 /// `e` is in N·m (eq. 4.3) and `u` in Pa, so `kp` is Pa/(N·m), `ki` Pa/(N·m·s) and
 /// `kd` Pa·s/(N·m).
@@ -113,10 +105,16 @@ pub struct PidConfig {
     #[serde(default)]
     pub kd: f64,
     /// Lower output limit \[u\]; default −∞.
-    #[serde(default = "neg_infinity")]
+    #[serde(
+        default = "crate::math::serde_limit::lower::none",
+        with = "crate::math::serde_limit::lower"
+    )]
     pub u_min: f64,
     /// Upper output limit \[u\]; default +∞.
-    #[serde(default = "infinity")]
+    #[serde(
+        default = "crate::math::serde_limit::upper::none",
+        with = "crate::math::serde_limit::upper"
+    )]
     pub u_max: f64,
     /// Time constant `Tf` \[s\] of the derivative's first-order low-pass (`N = 1/Tf`);
     /// 0 means an unfiltered backward difference.
@@ -523,11 +521,12 @@ mod tests {
         assert_eq!(cfg.anti_windup, AntiWindup::ConditionalIntegration);
         assert!(serde_json::from_str::<PidConfig>(r#"{"kp": 1.0, "kk": 2.0}"#).is_err());
         assert!(serde_json::from_str::<PidConfig>(r#"{"ki": 1.0}"#).is_err());
-        let cfg: PidConfig = ron::from_str(
-            "(kp: 1.0, u_max: 5.0, derivative_on: Measurement, \
+        let cfg: PidConfig = crate::scene::ron_options()
+            .from_str(
+                "(kp: 1.0, u_max: 5.0, derivative_on: Measurement, \
              anti_windup: BackCalculation(tracking_time_s: 0.2))",
-        )
-        .unwrap();
+            )
+            .unwrap();
         assert_eq!(cfg.derivative_on, DerivativeOn::Measurement);
         assert_eq!(
             cfg.anti_windup,

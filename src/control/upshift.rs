@@ -26,7 +26,6 @@ use serde::{Deserialize, Serialize};
 /// Scene configuration of the closed-loop upshift.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-
 pub struct UpshiftControlSpec {
     /// Pressure channel of the on-coming clutch, Pa.
     pub channel: String,
@@ -62,7 +61,6 @@ fn default_handback() -> f64 {
 /// Reference ramp and PID of one phase.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-
 pub struct PhaseControlSpec {
     /// Slope of the reference, N·m/s. Torque phase: signed (negative: downward). Inertia phase
     /// with a target: its magnitude, the direction points at the target.
@@ -114,10 +112,10 @@ impl UpshiftControlSpec {
                 e.pid.validate().map_err(|m| format!("{name}.pid: {m}"))?;
             }
         }
-        if !(self.hold_pressure_Pa >= 0.0) {
+        if self.hold_pressure_Pa.is_nan() || self.hold_pressure_Pa < 0.0 {
             return Err("hold_pressure_Pa must be >= 0".into());
         }
-        if !(self.handback_s >= 0.0) {
+        if self.handback_s.is_nan() || self.handback_s < 0.0 {
             return Err("handback_s must be >= 0".into());
         }
         Ok(())

@@ -1,5 +1,6 @@
 //! Jerk integral and clutch energy per phase.
 
+use super::meter::QualityMeter;
 use crate::output::{PhaseInterval, Trace};
 use crate::shift::ShiftState;
 
@@ -15,11 +16,14 @@ pub struct PhaseQuality {
     pub duration_s: f64,
     /// `C = ∫ ȧ² dt` over the phase, m²/s⁵ (eq. 4.1).
     pub jerk_integral_m2_s5: f64,
+    /// Peak-to-peak vehicle acceleration of the samples within the phase, m/s².
+    pub accel_peak_to_peak_m_s2: f64,
     /// `Q = ∫ Δφ̇ · T dt` of the on-coming element over the phase, J (eq. 4.2).
     pub clutch_energy_J: f64,
 }
 
-/// `∫ ȧ² dt` over `[start, end]` from the trace's `jerk_m_s3` column. The recorder's jerk is the
+/// `∫ ȧ² dt` over `[start, end]` from a trace's `jerk_m_s3` column (the same figure as the
+/// online meter's, from recorded samples). The recorder's jerk is the
 /// difference quotient of the acceleration over each sample interval, so it is constant on that
 /// interval and the integral is exact for it.
 pub fn jerk_integral(trace: &Trace, start: f64, end: f64) -> Option<f64> {
@@ -35,9 +39,10 @@ pub fn jerk_integral(trace: &Trace, start: f64, end: f64) -> Option<f64> {
     Some(sum)
 }
 
-/// Figures of the phase `interval` of a shift whose on-coming element is `on_coming`.
+/// Figures of the phase `interval` of a shift whose on-coming element is `on_coming`, from the
+/// online meter (jerk) and the friction energies kept at the phase boundaries.
 pub fn phase_quality(
-    trace: &Trace,
+    meter: &QualityMeter,
     shift: &ShiftState,
     interval: &PhaseInterval,
     on_coming: usize,
@@ -51,7 +56,11 @@ pub fn phase_quality(
         start_s: interval.start_s,
         end_s: interval.end_s,
         duration_s: interval.end_s - interval.start_s,
-        jerk_integral_m2_s5: jerk_integral(trace, interval.start_s, interval.end_s)
+        jerk_integral_m2_s5: meter
+            .jerk_integral(interval.start_s, interval.end_s)
+            .unwrap_or(f64::NAN),
+        accel_peak_to_peak_m_s2: meter
+            .accel_peak_to_peak(interval.start_s, interval.end_s)
             .unwrap_or(f64::NAN),
         clutch_energy_J: clutch,
     }

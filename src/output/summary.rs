@@ -67,13 +67,13 @@ impl Summary {
                 if let Some(tp) = &tp {
                     phases.insert(
                         "torque_phase".into(),
-                        phase_quality(&run.trace, shift, tp, on),
+                        phase_quality(&run.quality, shift, tp, on),
                     );
                 }
                 if let Some(ip) = &ip {
                     phases.insert(
                         "inertia_phase".into(),
-                        phase_quality(&run.trace, shift, ip, on),
+                        phase_quality(&run.quality, shift, ip, on),
                     );
                 }
                 if let (Some(tp), Some(ip)) = (tp, ip) {
@@ -82,7 +82,10 @@ impl Summary {
                         start_s: tp.start_s,
                         end_s: ip.end_s,
                     };
-                    phases.insert("shift".into(), phase_quality(&run.trace, shift, &whole, on));
+                    phases.insert(
+                        "shift".into(),
+                        phase_quality(&run.quality, shift, &whole, on),
+                    );
                 }
             }
         }

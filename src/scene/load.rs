@@ -5,15 +5,42 @@ use super::error::{SceneError, SourceMap};
 use super::schema::Scene;
 use std::path::Path;
 
+/// The RON dialect of scenes and specs: an optional field may be written bare (`u_max: 5.0`,
+/// not `Some(5.0)`) and a newtype variant's struct without its extra parentheses.
+pub fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(
+        ron::extensions::Extensions::IMPLICIT_SOME
+            | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
+    )
+}
+
 /// Parses a scene from RON text; `file` names it in errors.
 pub fn parse(file: &str, source: &str) -> Result<Scene, SceneError> {
-    ron::Options::default()
-        .with_default_extension(
-            ron::extensions::Extensions::IMPLICIT_SOME
-                | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
-        )
-        .from_str::<Scene>(source)
+    parse_ron(file, source)
+}
+
+/// Parses any RON document of the scene dialect (a scene, a sweep spec, a gain table); errors
+/// carry the file, line, column and the field's path.
+pub fn parse_ron<T: serde::de::DeserializeOwned>(
+    file: &str,
+    source: &str,
+) -> Result<T, SceneError> {
+    ron_options()
+        .from_str::<T>(source)
         .map_err(|e| parse_error(file, source, &e))
+}
+
+/// Reads a file of the scene dialect; a file that cannot be read is an error naming it.
+pub fn read_ron<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T, SceneError> {
+    let file = path.display().to_string();
+    let source = std::fs::read_to_string(path).map_err(|e| SceneError {
+        file: file.clone(),
+        line: 0,
+        column: 0,
+        field: String::new(),
+        message: format!("cannot read the {what}: {e}"),
+    })?;
+    parse_ron(&file, &source)
 }
 
 /// A ron error as a scene error: at the first character of the offending text (ron's span may

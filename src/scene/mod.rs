@@ -7,5 +7,5 @@ pub mod schema;
 
 pub use build::BuiltScene;
 pub use error::SceneError;
-pub use load::{load_file, load_str, parse, rebuild};
+pub use load::{load_file, load_str, parse, parse_ron, read_ron, rebuild, ron_options};
 pub use schema::Scene;

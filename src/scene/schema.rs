@@ -146,18 +146,17 @@ pub struct ChannelSpec {
     #[serde(default)]
     pub lag_s: f64,
     /// Lower limit of the value.
-    #[serde(default = "neg_inf")]
+    #[serde(
+        default = "crate::math::serde_limit::lower::none",
+        with = "crate::math::serde_limit::lower"
+    )]
     pub min: f64,
     /// Upper limit of the value.
-    #[serde(default = "pos_inf")]
+    #[serde(
+        default = "crate::math::serde_limit::upper::none",
+        with = "crate::math::serde_limit::upper"
+    )]
     pub max: f64,
-}
-
-fn neg_inf() -> f64 {
-    f64::NEG_INFINITY
-}
-fn pos_inf() -> f64 {
-    f64::INFINITY
 }
 
 /// Road conditions.

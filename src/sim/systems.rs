@@ -179,6 +179,25 @@ pub fn track_phases(mut events: MessageReader<NetworkEvent>, state: Option<ResMu
     }
 }
 
+/// Feeds the quality meter with the vehicle's acceleration at the end of the tick.
+pub fn measure_quality(
+    mut plant: ResMut<PlantRes>,
+    rec: Res<Recorder>,
+    state: Option<Res<ShiftState>>,
+    mut meter: ResMut<crate::metrics::QualityMeter>,
+    mut seen: Local<usize>,
+) {
+    let Some(v) = rec.vehicle else { return };
+    let t = plant.0.time();
+    let a = plant.0.probe().accelerations()[v];
+    let boundaries: Vec<f64> = match &state {
+        Some(s) => s.boundaries.iter().skip(*seen).map(|b| b.0).collect(),
+        None => Vec::new(),
+    };
+    *seen += boundaries.len();
+    meter.sample(t, a, boundaries.into_iter());
+}
+
 /// Records a trace row every `every` ticks.
 pub fn record(
     clock: Res<Clock>,

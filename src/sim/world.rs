@@ -60,6 +60,8 @@ pub struct RunResult {
     pub friction_names: Vec<String>,
     /// Simulated end time, s.
     pub end_time_s: f64,
+    /// Online shift-quality meter (jerk per phase without a trace).
+    pub quality: crate::metrics::QualityMeter,
 }
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
@@ -307,6 +309,7 @@ impl Simulation {
         });
         world.insert_resource(PlantRes(plant));
         world.insert_resource(columns);
+        world.insert_resource(crate::metrics::QualityMeter::default());
         world.insert_resource(clock);
         world.insert_resource(Sensors::default());
         world.insert_resource(EventLog::default());
@@ -339,7 +342,7 @@ impl Simulation {
                 .in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),
             systems::track_phases.in_set(TickSet::Phases),
-            systems::record.in_set(TickSet::Record),
+            (systems::measure_quality, systems::record).in_set(TickSet::Record),
         ));
         let mut sim = Simulation { world, schedule };
         // The first row: the state at t = 0.
@@ -350,6 +353,14 @@ impl Simulation {
             let control = world.resource::<ControlColumns>().values.clone();
             let mut plant = world.resource_mut::<PlantRes>();
             systems::record_row(&mut plant.0, &mut rec, &phase, &control);
+            if let Some(v) = rec.vehicle {
+                let a = plant.0.probe().accelerations()[v];
+                world.resource_mut::<crate::metrics::QualityMeter>().sample(
+                    0.0,
+                    a,
+                    std::iter::empty(),
+                );
+            }
         });
         Ok(sim)
     }
@@ -358,6 +369,12 @@ impl Simulation {
     pub fn from_file(path: &std::path::Path) -> Result<Self, SceneError> {
         let (scene, built) = crate::scene::load_file(path)?;
         Simulation::new(&scene, built)
+    }
+
+    /// Records no trace (sweeps keep only the figures, which the online meter measures).
+    pub fn without_trace(mut self) -> Self {
+        self.world.resource_mut::<Recorder>().every = u64::MAX;
+        self
     }
 
     /// Runs one tick of the schedule.
@@ -408,6 +425,10 @@ impl Simulation {
                 .and_then(|s| s.error),
             friction_names: plant.net.frictions.iter().map(|f| f.name.clone()).collect(),
             end_time_s: end,
+            quality: self
+                .world
+                .remove_resource::<crate::metrics::QualityMeter>()
+                .unwrap_or_default(),
         }
     }
 }

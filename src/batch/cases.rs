@@ -1,0 +1,143 @@
+//! Case ids to parameter values: a pure function of the spec and the id, so that shards,
+//! reruns and resumed sweeps agree on every case.
+
+use super::spec::{Sampling, SweepSpec};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Number of cases of the sweep.
+pub fn case_count(spec: &SweepSpec) -> usize {
+    match spec.sampling {
+        Sampling::Grid => spec
+            .parameters
+            .iter()
+            .map(|p| p.values.grid_len())
+            .product(),
+        Sampling::Random { count, .. } | Sampling::LatinHypercube { count, .. } => count,
+    }
+}
+
+/// A generator for one (seed, stream, index) triple: independent of every other case.
+fn rng(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(stream);
+    r.set_word_pos(u128::from(index) * 16);
+    r
+}
+
+/// The parameter values of case `id`.
+pub fn case_values(spec: &SweepSpec, id: usize) -> Vec<f64> {
+    match spec.sampling {
+        Sampling::Grid => {
+            let mut rest = id;
+            let mut values = vec![0.0; spec.parameters.len()];
+            for (i, p) in spec.parameters.iter().enumerate().rev() {
+                let n = p.values.grid_len();
+                values[i] = p.values.grid_value(rest % n);
+                rest /= n;
+            }
+            values
+        }
+        Sampling::Random { seed, .. } => spec
+            .parameters
+            .iter()
+            .enumerate()
+            .map(|(d, p)| {
+                p.values
+                    .at_fraction(rng(seed, d as u64, id as u64).random::<f64>())
+            })
+            .collect(),
+        Sampling::LatinHypercube { count, seed } => spec
+            .parameters
+            .iter()
+            .enumerate()
+            .map(|(d, p)| {
+                let stratum = permutation(count, seed, d as u64)[id];
+                let jitter: f64 = rng(seed, 1000 + d as u64, id as u64).random();
+                p.values
+                    .at_fraction((stratum as f64 + jitter) / count as f64)
+            })
+            .collect(),
+    }
+}
+
+/// A seeded Fisher–Yates permutation of `0..n` for dimension `d`.
+fn permutation(n: usize, seed: u64, d: u64) -> Vec<usize> {
+    let mut p: Vec<usize> = (0..n).collect();
+    let mut r = rng(seed, 2000 + d, 0);
+    for i in (1..n).rev() {
+        let j = r.random_range(0..=i);
+        p.swap(i, j);
+    }
+    p
+}
+
+/// The case ids of shard `index` of `count` (every `count`-th id), in order.
+pub fn shard_ids(total: usize, index: usize, count: usize) -> Vec<usize> {
+    (0..total).filter(|id| id % count == index).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::spec::{ParameterSpec, Values};
+
+    fn spec(sampling: Sampling) -> SweepSpec {
+        SweepSpec {
+            name: "t".into(),
+            sampling,
+            keep_traces: false,
+            parameters: vec![
+                ParameterSpec {
+                    path: "a".into(),
+                    values: Values::Range {
+                        from: 0.0,
+                        to: 1.0,
+                        steps: 3,
+                    },
+                    label: None,
+                },
+                ParameterSpec {
+                    path: "b".into(),
+                    values: Values::List(vec![10.0, 20.0]),
+                    label: None,
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn grid_enumerates_every_combination_last_fastest() {
+        let s = spec(Sampling::Grid);
+        assert_eq!(case_count(&s), 6);
+        let all: Vec<Vec<f64>> = (0..6).map(|i| case_values(&s, i)).collect();
+        assert_eq!(all[0], vec![0.0, 10.0]);
+        assert_eq!(all[1], vec![0.0, 20.0]);
+        assert_eq!(all[5], vec![1.0, 20.0]);
+    }
+
+    #[test]
+    fn latin_hypercube_fills_every_stratum_once() {
+        let s = spec(Sampling::LatinHypercube { count: 50, seed: 3 });
+        let mut strata: Vec<usize> = (0..50)
+            .map(|i| (case_values(&s, i)[0] * 50.0) as usize)
+            .collect();
+        strata.sort();
+        assert_eq!(strata, (0..50).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn random_cases_are_a_pure_function_of_seed_and_id() {
+        let s = spec(Sampling::Random {
+            count: 100,
+            seed: 9,
+        });
+        assert_eq!(case_values(&s, 17), case_values(&s, 17));
+        assert_ne!(case_values(&s, 17), case_values(&s, 18));
+        let other = spec(Sampling::Random {
+            count: 100,
+            seed: 10,
+        });
+        assert_ne!(case_values(&s, 17), case_values(&other, 17));
+    }
+}

@@ -1,0 +1,25 @@
+//! Headless batch runs: parameter sweeps over a scene, parallel over cases (one World per case),
+//! reproducible (case id → parameters is a pure function), resumable and shardable.
+
+pub mod cases;
+pub mod params;
+pub mod results;
+pub mod runner;
+pub mod spec;
+
+pub use results::{CaseResult, Figures, Status};
+pub use runner::{SweepOptions, SweepReport, merge, run_case, run_sweep};
+pub use spec::{ParameterSpec, Sampling, SweepSpec, Values};
+
+/// Reads a sweep spec file; errors carry file, line, column and field.
+pub fn load_spec(path: &std::path::Path) -> Result<SweepSpec, crate::scene::SceneError> {
+    let spec: SweepSpec = crate::scene::read_ron(path, "sweep spec")?;
+    spec.validate().map_err(|m| crate::scene::SceneError {
+        file: path.display().to_string(),
+        line: 0,
+        column: 0,
+        field: String::new(),
+        message: m,
+    })?;
+    Ok(spec)
+}

@@ -1,0 +1,202 @@
+//! One row per case: its id, parameters, status and figures; written as JSON lines while a sweep
+//! runs (the journal, which a resumed sweep reads back) and as `results.csv` at the end.
+
+use crate::output::Summary;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::Path;
+
+/// The figures of one case (NaN where a case has no shift or failed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)] // names carry their units
+pub struct Figures {
+    /// Shift command time, s.
+    pub command_s: f64,
+    /// Torque-phase duration, s.
+    pub torque_phase_s: f64,
+    /// Inertia-phase duration, s.
+    pub inertia_phase_s: f64,
+    /// Shift time: torque-phase start to lock, s.
+    pub shift_time_s: f64,
+    /// Jerk integral in the torque phase, m²/s⁵ (eq. 4.1).
+    pub jerk_tp: f64,
+    /// Jerk integral in the inertia phase, m²/s⁵.
+    pub jerk_ip: f64,
+    /// Jerk integral over both, m²/s⁵.
+    pub jerk_shift: f64,
+    /// Clutch energy in the torque phase, J (eq. 4.2).
+    pub energy_tp_J: f64,
+    /// Clutch energy in the inertia phase, J.
+    pub energy_ip_J: f64,
+    /// Clutch energy over both, J.
+    pub energy_shift_J: f64,
+    /// Peak-to-peak acceleration over the shift, m/s².
+    pub accel_p2p_m_s2: f64,
+    /// Relative residual of the energy balance.
+    pub energy_residual: f64,
+}
+
+impl Figures {
+    /// The figures of a run's summary.
+    pub fn from_summary(s: &Summary) -> Self {
+        let get = |phase: &str, f: fn(&crate::metrics::PhaseQuality) -> f64| {
+            s.phases.get(phase).map_or(f64::NAN, f)
+        };
+        Figures {
+            command_s: s.shift_commands.first().map_or(f64::NAN, |c| c.time_s),
+            torque_phase_s: get("torque_phase", |p| p.duration_s),
+            inertia_phase_s: get("inertia_phase", |p| p.duration_s),
+            shift_time_s: get("shift", |p| p.duration_s),
+            jerk_tp: get("torque_phase", |p| p.jerk_integral_m2_s5),
+            jerk_ip: get("inertia_phase", |p| p.jerk_integral_m2_s5),
+            jerk_shift: get("shift", |p| p.jerk_integral_m2_s5),
+            energy_tp_J: get("torque_phase", |p| p.clutch_energy_J),
+            energy_ip_J: get("inertia_phase", |p| p.clutch_energy_J),
+            energy_shift_J: get("shift", |p| p.clutch_energy_J),
+            accel_p2p_m_s2: get("shift", |p| p.accel_peak_to_peak_m_s2),
+            energy_residual: s.energy_balance.relative_residual,
+        }
+    }
+
+    /// Every figure as NaN (a failed case).
+    pub fn missing() -> Self {
+        let n = f64::NAN;
+        Figures {
+            command_s: n,
+            torque_phase_s: n,
+            inertia_phase_s: n,
+            shift_time_s: n,
+            jerk_tp: n,
+            jerk_ip: n,
+            jerk_shift: n,
+            energy_tp_J: n,
+            energy_ip_J: n,
+            energy_shift_J: n,
+            accel_p2p_m_s2: n,
+            energy_residual: n,
+        }
+    }
+
+    /// Column names, in `values` order.
+    pub const COLUMNS: [&'static str; 12] = [
+        "command_s",
+        "torque_phase_s",
+        "inertia_phase_s",
+        "shift_time_s",
+        "jerk_tp_m2_s5",
+        "jerk_ip_m2_s5",
+        "jerk_shift_m2_s5",
+        "energy_tp_J",
+        "energy_ip_J",
+        "energy_shift_J",
+        "accel_p2p_m_s2",
+        "energy_residual",
+    ];
+
+    /// The figures in column order.
+    pub fn values(&self) -> [f64; 12] {
+        [
+            self.command_s,
+            self.torque_phase_s,
+            self.inertia_phase_s,
+            self.shift_time_s,
+            self.jerk_tp,
+            self.jerk_ip,
+            self.jerk_shift,
+            self.energy_tp_J,
+            self.energy_ip_J,
+            self.energy_shift_J,
+            self.accel_p2p_m_s2,
+            self.energy_residual,
+        ]
+    }
+}
+
+/// Status of a case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Ran to the end.
+    Ok,
+    /// The parameters made no valid scene, or the run stopped on a solver error.
+    Failed,
+    /// The case panicked (caught; the sweep went on).
+    Panicked,
+}
+
+/// One case's row.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// Case id.
+    pub id: usize,
+    /// Parameter values, in the spec's order.
+    pub params: Vec<f64>,
+    /// How it ended.
+    pub status: Status,
+    /// The error, for a failed or panicked case.
+    pub error: Option<String>,
+    /// Its figures.
+    pub figures: Figures,
+}
+
+/// Reads the journal lines of a sweep folder (a cut-off last line is ignored).
+pub fn read_journal(path: &Path) -> Vec<CaseResult> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    text.lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect()
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Writes `results.csv`: rows sorted by id, one column per parameter then the figures; written
+/// to a temporary file and renamed, so a reader never sees half a file.
+pub fn write_csv(
+    path: &Path,
+    parameter_columns: &[String],
+    rows: &[CaseResult],
+) -> std::io::Result<()> {
+    let mut sorted: Vec<&CaseResult> = rows.iter().collect();
+    sorted.sort_by_key(|r| r.id);
+    sorted.dedup_by_key(|r| r.id);
+    let tmp = path.with_extension("csv.tmp");
+    {
+        let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        write!(out, "id")?;
+        for c in parameter_columns {
+            write!(out, ",{}", csv_field(c))?;
+        }
+        for c in Figures::COLUMNS {
+            write!(out, ",{c}")?;
+        }
+        writeln!(out, ",status,error")?;
+        for r in sorted {
+            write!(out, "{}", r.id)?;
+            for v in &r.params {
+                write!(out, ",{v}")?;
+            }
+            for v in r.figures.values() {
+                write!(out, ",{v}")?;
+            }
+            let status = serde_json::to_value(r.status)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default();
+            writeln!(
+                out,
+                ",{status},{}",
+                csv_field(r.error.as_deref().unwrap_or(""))
+            )?;
+        }
+        out.flush()?;
+    }
+    std::fs::rename(tmp, path)
+}

@@ -1,0 +1,282 @@
+//! Running a sweep: one World per case, cases in parallel (rayon), each finished case appended to
+//! the journal at once, a failing or panicking case recorded and the sweep going on.
+
+use super::cases::{case_count, case_values, shard_ids};
+use super::results::{CaseResult, Figures, Status, read_journal, write_csv};
+use super::spec::SweepSpec;
+use crate::output::Summary;
+use crate::scene::Scene;
+use crate::sim::Simulation;
+use std::collections::HashSet;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::Instant;
+
+/// Options of a sweep run.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Worker threads.
+    pub jobs: usize,
+    /// This run's shard `(index, count)`.
+    pub shard: (usize, usize),
+    /// Skip cases the journal already holds.
+    pub resume: bool,
+    /// Print progress.
+    pub progress: bool,
+}
+
+/// What a sweep run did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// Cases of this shard.
+    pub cases: usize,
+    /// Cases run now (the rest came from the journal).
+    pub ran: usize,
+    /// Cases that failed or panicked.
+    pub failed: usize,
+    /// Wall time, s.
+    pub seconds: f64,
+    /// The results file.
+    pub results: PathBuf,
+}
+
+/// The journal of a sweep folder.
+pub fn journal_path(out: &Path) -> PathBuf {
+    out.join("journal.jsonl")
+}
+
+/// Runs one case: set the parameters, build, simulate, summarise. Never panics.
+pub fn run_case(base: &Scene, spec: &SweepSpec, id: usize, trace_dir: Option<&Path>) -> CaseResult {
+    let params = case_values(spec, id);
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
+        || -> Result<(Figures, Option<String>), String> {
+            let assignments: Vec<(&str, f64)> = spec
+                .parameters
+                .iter()
+                .map(|p| p.path.as_str())
+                .zip(params.iter().copied())
+                .collect();
+            let scene = super::params::set(base, &assignments)?;
+            let built = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
+            let mut sim = Simulation::new(&scene, built).map_err(|e| e.to_string())?;
+            if trace_dir.is_none() {
+                sim = sim.without_trace();
+            }
+            let result = sim.run();
+            let summary = Summary::from_run(&scene, &result);
+            if let Some(dir) = trace_dir {
+                let dir = dir.join(id.to_string());
+                crate::output::write_run(&dir, &result, &summary, false)
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok((Figures::from_summary(&summary), result.error))
+        },
+    ));
+    match outcome {
+        Ok(Ok((figures, None))) => CaseResult {
+            id,
+            params,
+            status: Status::Ok,
+            error: None,
+            figures,
+        },
+        Ok(Ok((figures, Some(e)))) => CaseResult {
+            id,
+            params,
+            status: Status::Failed,
+            error: Some(e),
+            figures,
+        },
+        Ok(Err(e)) => CaseResult {
+            id,
+            params,
+            status: Status::Failed,
+            error: Some(e),
+            figures: Figures::missing(),
+        },
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "panic".into());
+            CaseResult {
+                id,
+                params,
+                status: Status::Panicked,
+                error: Some(msg),
+                figures: Figures::missing(),
+            }
+        }
+    }
+}
+
+/// Runs the sweep `spec` over `base`, writing `journal.jsonl` as cases finish and `results.csv`
+/// at the end.
+pub fn run_sweep(
+    base: &Scene,
+    spec: &SweepSpec,
+    opts: &SweepOptions,
+) -> std::io::Result<SweepReport> {
+    let started = Instant::now();
+    std::fs::create_dir_all(&opts.out)?;
+    let journal = journal_path(&opts.out);
+    let total = case_count(spec);
+    let ids = shard_ids(total, opts.shard.0, opts.shard.1);
+    let mut done = if opts.resume {
+        read_journal(&journal)
+    } else {
+        Vec::new()
+    };
+    if !opts.resume && journal.exists() {
+        std::fs::remove_file(&journal)?;
+    }
+    // Rewrite the journal from its complete lines, so that a cut-off last line (a kill during a
+    // write) is gone before new lines are appended.
+    {
+        let mut f = std::fs::File::create(&journal)?;
+        for r in &done {
+            writeln!(
+                f,
+                "{}",
+                serde_json::to_string(r).map_err(std::io::Error::other)?
+            )?;
+        }
+        f.sync_all()?;
+    }
+    let finished: HashSet<usize> = done.iter().map(|r| r.id).collect();
+    let pending: Vec<usize> = ids
+        .iter()
+        .copied()
+        .filter(|id| !finished.contains(id))
+        .collect();
+    let trace_dir = spec.keep_traces.then(|| opts.out.join("cases"));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(std::io::Error::other)?;
+    let (tx, rx) = mpsc::channel::<CaseResult>();
+    let mut file = std::fs::OpenOptions::new().append(true).open(&journal)?;
+    let progress = Progress::new(pending.len(), opts.progress);
+    let mut failed = done.iter().filter(|r| r.status != Status::Ok).count();
+    let mut ran = 0;
+    std::thread::scope(|scope| -> std::io::Result<()> {
+        let pending = &pending;
+        let trace_dir = trace_dir.as_deref();
+        scope.spawn(move || {
+            pool.install(|| {
+                use rayon::prelude::*;
+                pending.par_iter().for_each_with(tx, |tx, &id| {
+                    let _ = tx.send(run_case(base, spec, id, trace_dir));
+                });
+            });
+        });
+        for r in rx {
+            writeln!(
+                file,
+                "{}",
+                serde_json::to_string(&r).map_err(std::io::Error::other)?
+            )?;
+            file.flush()?;
+            if r.status != Status::Ok {
+                failed += 1;
+            }
+            ran += 1;
+            progress.tick(ran);
+            done.push(r);
+        }
+        Ok(())
+    })?;
+    file.sync_all()?;
+    progress.finish(ran);
+    let mine: HashSet<usize> = ids.iter().copied().collect();
+    done.retain(|r| mine.contains(&r.id));
+    let results = opts.out.join("results.csv");
+    let columns: Vec<String> = spec.parameters.iter().map(|p| p.column()).collect();
+    write_csv(&results, &columns, &done)?;
+    Ok(SweepReport {
+        cases: ids.len(),
+        ran,
+        failed,
+        seconds: started.elapsed().as_secs_f64(),
+        results,
+    })
+}
+
+/// Progress on a terminal (a bar with rate and ETA) or as plain log lines.
+struct Progress {
+    total: usize,
+    enabled: bool,
+    tty: bool,
+    started: Instant,
+}
+
+impl Progress {
+    fn new(total: usize, enabled: bool) -> Self {
+        Progress {
+            total,
+            enabled,
+            tty: std::io::stderr().is_terminal(),
+            started: Instant::now(),
+        }
+    }
+
+    fn tick(&self, done: usize) {
+        if !self.enabled || self.total == 0 {
+            return;
+        }
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let rate = done as f64 / elapsed.max(1e-9);
+        let eta = (self.total - done.min(self.total)) as f64 / rate.max(1e-9);
+        if self.tty {
+            let width = 30;
+            let filled = done * width / self.total;
+            eprint!(
+                "\r[{}{}] {done}/{} cases, {rate:.0}/s, ETA {eta:.0} s ",
+                "#".repeat(filled),
+                "-".repeat(width - filled),
+                self.total
+            );
+        } else {
+            let step = (self.total / 10).max(1);
+            if done.is_multiple_of(step) || done == self.total {
+                eprintln!("{done}/{} cases, {rate:.0}/s, ETA {eta:.0} s", self.total);
+            }
+        }
+    }
+
+    fn finish(&self, done: usize) {
+        if self.enabled && self.tty && done > 0 {
+            eprintln!();
+        }
+    }
+}
+
+/// Merges the journals of shard folders into `out/results.csv` (and its journal).
+pub fn merge(spec: &SweepSpec, shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
+    std::fs::create_dir_all(out)?;
+    let mut rows: Vec<CaseResult> = Vec::new();
+    let mut seen = HashSet::new();
+    for dir in shards {
+        for r in read_journal(&journal_path(dir)) {
+            if seen.insert(r.id) {
+                rows.push(r);
+            }
+        }
+    }
+    rows.sort_by_key(|r| r.id);
+    let mut f = std::fs::File::create(journal_path(out))?;
+    for r in &rows {
+        writeln!(
+            f,
+            "{}",
+            serde_json::to_string(r).map_err(std::io::Error::other)?
+        )?;
+    }
+    let columns: Vec<String> = spec.parameters.iter().map(|p| p.column()).collect();
+    write_csv(&out.join("results.csv"), &columns, &rows)?;
+    Ok(rows.len())
+}

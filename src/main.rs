@@ -30,6 +30,58 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
     },
+    /// Run a parameter sweep over a scene: one row per case in DIR/results.csv, plus plots.
+    Sweep {
+        /// The RON scene file the cases start from.
+        scene: PathBuf,
+        /// The RON sweep spec: parameters by path, their values, the sampling.
+        #[arg(long)]
+        spec: PathBuf,
+        /// Output folder (default: out/sweeps/<spec file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: the machine's cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only shard I of N (1-based), e.g. `--shard 2/8`; merge the folders afterwards.
+        #[arg(long, value_parser = parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Keep the cases already in DIR's journal and run only the rest.
+        #[arg(long)]
+        resume: bool,
+        /// Skip the PNG plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Merge the folders of a sharded sweep into one results.csv.
+    Merge {
+        /// The shard output folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Folder for the merged results.
+        #[arg(long)]
+        out: PathBuf,
+        /// Skip the PNG plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Run several scenes and compare their shifts (the thesis's Tables 4.1 and 4.2): jerk and
+    /// clutch energy per phase against the first scene; writes compare.csv, compare.md and plots.
+    Compare {
+        /// The RON scene files; the first is the baseline.
+        #[arg(required = true, num_args = 2..)]
+        scenes: Vec<PathBuf>,
+        /// Output folder (default: out/compare).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Legend names for the scenes, comma-separated (default: what each scene's name adds
+        /// to the common part).
+        #[arg(long, value_delimiter = ',')]
+        labels: Option<Vec<String>>,
+        /// Skip the PNG plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// Load and validate a scene without simulating it; non-zero exit on a bad scene.
     Check {
         /// The RON scene files.
@@ -46,6 +98,26 @@ fn main() -> ExitCode {
             out,
             no_plots,
         } => run(&scene, out, no_plots),
+        Command::Sweep {
+            scene,
+            spec,
+            out,
+            jobs,
+            shard,
+            resume,
+            no_plots,
+        } => sweep(&scene, &spec, out, jobs, shard, resume, no_plots),
+        Command::Merge {
+            shards,
+            out,
+            no_plots,
+        } => merge(&shards, &out, no_plots),
+        Command::Compare {
+            scenes,
+            out,
+            labels,
+            no_plots,
+        } => compare(&scenes, out, labels, no_plots),
         Command::Check { scenes } => {
             let mut failed = false;
             for path in scenes {
@@ -110,4 +182,248 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
         }
         None => ExitCode::SUCCESS,
     }
+}
+
+/// `I/N` with 1 ≤ I ≤ N, as a 0-based index and a count.
+fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    let (i, n) = text
+        .split_once('/')
+        .ok_or_else(|| format!("expected I/N (e.g. 2/8), found `{text}`"))?;
+    let i: usize = i
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard index `{i}` is not a number"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard count `{n}` is not a number"))?;
+    if n == 0 || i == 0 || i > n {
+        return Err(format!("expected 1 ≤ I ≤ N in I/N, found {i}/{n}"));
+    }
+    Ok((i - 1, n))
+}
+
+fn sweep(
+    scene_path: &std::path::Path,
+    spec_path: &std::path::Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    shard: Option<(usize, usize)>,
+    resume: bool,
+    no_plots: bool,
+) -> ExitCode {
+    let (scene, _) = match shiftlab::scene::load_file(scene_path) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let spec = match shiftlab::batch::load_spec(spec_path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let stem = spec_path
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join("sweeps").join(stem));
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second Ctrl-C while the running cases finish ends the process at once; the journal
+        // still holds every finished case.
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, std::sync::atomic::Ordering::Relaxed) {
+                std::process::exit(130);
+            }
+            eprintln!("\nstopping: finishing the running cases (Ctrl-C again to quit now)");
+        });
+    }
+    let opts = shiftlab::batch::SweepOptions {
+        out: out.clone(),
+        jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        shard: shard.unwrap_or((0, 1)),
+        resume,
+        progress: true,
+        stop: Some(stop),
+    };
+    let report = match shiftlab::batch::run_sweep(&scene, &spec, &opts) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: sweep into {}: {e}", out.display());
+            return ExitCode::FAILURE;
+        }
+    };
+    println!(
+        "{} cases ({} run now, {} failed) in {:.2} s; wrote {}",
+        report.cases,
+        report.ran,
+        report.failed,
+        report.seconds,
+        report.results.display()
+    );
+    sweep_outputs(&spec, &out, !no_plots);
+    if report.interrupted {
+        eprintln!(
+            "interrupted: {} of {} cases are in {}; run again with --resume to finish",
+            report.finished,
+            report.cases,
+            out.display()
+        );
+        return ExitCode::from(130);
+    }
+    ExitCode::SUCCESS
+}
+
+/// What a sweep folder gets besides results.csv: the best case per load case and the gain table
+/// (with an objective), and the plots.
+fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots: bool) {
+    let rows = shiftlab::batch::results::read_journal(&shiftlab::batch::runner::journal_path(dir));
+    if let Some(objective) = &spec.objective {
+        let best = shiftlab::batch::best_per_load_case(spec, objective, &rows);
+        let table = shiftlab::batch::GainTable::from_best(spec, &best);
+        let columns = spec.columns();
+        for b in &best {
+            let values: Vec<String> = columns
+                .iter()
+                .zip(&b.params)
+                .map(|(c, v)| format!("{c} = {v:.6}"))
+                .collect();
+            println!(
+                "best of load case {} ({} candidates): case {}, cost {:.4}, jerk {:.2} m²/s⁵, clutch energy {:.2} kJ, shift {:.3} s: {}",
+                b.load_case,
+                b.candidates,
+                b.id,
+                b.cost,
+                b.figures.jerk_shift,
+                b.figures.energy_shift_J / 1e3,
+                b.figures.shift_time_s,
+                values.join(", ")
+            );
+        }
+        let pretty = ron::ser::PrettyConfig::default().struct_names(false);
+        match ron::ser::to_string_pretty(&table, pretty) {
+            Ok(text) => {
+                let path = dir.join("gain_table.ron");
+                match shiftlab::output::write_atomically(&path, |tmp| std::fs::write(tmp, text)) {
+                    Ok(()) => println!("wrote {}", path.display()),
+                    Err(e) => eprintln!("warning: {}: {e}", path.display()),
+                }
+            }
+            Err(e) => eprintln!("warning: gain table not written: {e}"),
+        }
+    }
+    if !plots {
+        return;
+    }
+    match shiftlab::batch::plots::write_sweep_plots(spec, &rows, dir) {
+        Ok(files) if !files.is_empty() => println!(
+            "plots: {}",
+            files
+                .iter()
+                .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Ok(_) => {}
+        Err(e) => eprintln!("warning: plots not drawn: {e}"),
+    }
+}
+
+fn merge(shards: &[PathBuf], out: &std::path::Path, no_plots: bool) -> ExitCode {
+    match shiftlab::batch::merge(shards, out) {
+        Ok(n) => {
+            println!(
+                "merged {n} cases from {} folders into {}",
+                shards.len(),
+                out.join("results.csv").display()
+            );
+            if let Ok(spec) = shiftlab::batch::runner::read_folder_spec(out) {
+                sweep_outputs(&spec, out, !no_plots);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: merge: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn compare(
+    paths: &[PathBuf],
+    out: Option<PathBuf>,
+    labels: Option<Vec<String>>,
+    no_plots: bool,
+) -> ExitCode {
+    use shiftlab::output::compare;
+    let mut runs = Vec::new();
+    for path in paths {
+        let loaded = shiftlab::scene::load_file(path)
+            .and_then(|(scene, built)| Simulation::new(&scene, built).map(|sim| (scene, sim)));
+        let (scene, sim) = match loaded {
+            Ok(x) => x,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        let result = sim.run();
+        if let Some(e) = &result.error {
+            eprintln!("error: {}: the run stopped early: {e}", path.display());
+            return ExitCode::FAILURE;
+        }
+        let summary = Summary::from_run(&scene, &result);
+        runs.push((summary, result.trace));
+    }
+    let names: Vec<&str> = runs.iter().map(|(s, _)| s.scene.as_str()).collect();
+    let labels = match labels {
+        Some(l) if l.len() == runs.len() => l,
+        Some(l) => {
+            eprintln!("error: {} labels for {} scenes", l.len(), runs.len());
+            return ExitCode::FAILURE;
+        }
+        None => compare::short_labels(&names),
+    };
+    let compared: Vec<compare::Compared> = runs
+        .iter()
+        .zip(labels)
+        .map(|((summary, trace), label)| compare::Compared {
+            label,
+            summary,
+            trace,
+        })
+        .collect();
+    let rows = compare::rows(&compared);
+    let markdown = compare::markdown(&rows);
+    println!("{markdown}");
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join("compare"));
+    let written = std::fs::create_dir_all(&dir).and_then(|()| {
+        for (file, text) in [
+            ("compare.md", &markdown),
+            ("compare.csv", &compare::csv(&rows)),
+        ] {
+            shiftlab::output::write_atomically(&dir.join(file), |tmp| std::fs::write(tmp, text))?;
+        }
+        Ok(())
+    });
+    if let Err(e) = written {
+        eprintln!("error: writing into {}: {e}", dir.display());
+        return ExitCode::FAILURE;
+    }
+    let mut files = vec!["compare.md".to_string(), "compare.csv".to_string()];
+    if !no_plots {
+        match compare::write_plots(&compared, &dir) {
+            Ok(p) => files.extend(
+                p.iter()
+                    .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())),
+            ),
+            Err(e) => eprintln!("warning: plots not drawn: {e}"),
+        }
+    }
+    println!("wrote {} into {}", files.join(", "), dir.display());
+    ExitCode::SUCCESS
 }

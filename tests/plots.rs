@@ -217,11 +217,13 @@ fn degenerate_data_does_not_panic() {
             label: "short".into(),
             x: &x,
             y: &y,
+            dots: false,
         },
         Series {
             label: "no x".into(),
             x: &bad_x,
             y: &x,
+            dots: true,
         },
     ];
     line_chart(

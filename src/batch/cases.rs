@@ -5,8 +5,20 @@ use super::spec::{Sampling, SweepSpec};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Number of cases of the sweep.
+/// Number of cases of the sweep: load cases × sampled cases.
 pub fn case_count(spec: &SweepSpec) -> usize {
+    load_case_count(spec) * sampled_count(spec)
+}
+
+/// Number of load cases (the grid of `load_cases`; 1 without them).
+pub fn load_case_count(spec: &SweepSpec) -> usize {
+    spec.load_cases
+        .iter()
+        .map(|p| p.values.grid_len())
+        .product()
+}
+
+fn sampled_count(spec: &SweepSpec) -> usize {
     match spec.sampling {
         Sampling::Grid => spec
             .parameters
@@ -17,6 +29,18 @@ pub fn case_count(spec: &SweepSpec) -> usize {
     }
 }
 
+/// Grid values of `params` at flat index `id` (the last parameter varies fastest).
+fn grid_values(params: &[super::spec::ParameterSpec], id: usize) -> Vec<f64> {
+    let mut rest = id;
+    let mut values = vec![0.0; params.len()];
+    for (i, p) in params.iter().enumerate().rev() {
+        let n = p.values.grid_len();
+        values[i] = p.values.grid_value(rest % n);
+        rest /= n;
+    }
+    values
+}
+
 /// A generator for one (seed, stream, index) triple: independent of every other case.
 fn rng(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
@@ -25,19 +49,18 @@ fn rng(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
     r
 }
 
-/// The parameter values of case `id`.
+/// The parameter values of case `id`: its load case's values (in `load_cases` order), then the
+/// sampled parameters' values. Every load case gets the same sampled candidates.
 pub fn case_values(spec: &SweepSpec, id: usize) -> Vec<f64> {
+    let inner = sampled_count(spec);
+    let mut values = grid_values(&spec.load_cases, id / inner);
+    values.extend(sampled_values(spec, id % inner));
+    values
+}
+
+fn sampled_values(spec: &SweepSpec, id: usize) -> Vec<f64> {
     match spec.sampling {
-        Sampling::Grid => {
-            let mut rest = id;
-            let mut values = vec![0.0; spec.parameters.len()];
-            for (i, p) in spec.parameters.iter().enumerate().rev() {
-                let n = p.values.grid_len();
-                values[i] = p.values.grid_value(rest % n);
-                rest /= n;
-            }
-            values
-        }
+        Sampling::Grid => grid_values(&spec.parameters, id),
         Sampling::Random { seed, .. } => spec
             .parameters
             .iter()
@@ -86,7 +109,6 @@ mod tests {
         SweepSpec {
             name: "t".into(),
             sampling,
-            keep_traces: false,
             parameters: vec![
                 ParameterSpec {
                     path: "a".into(),
@@ -103,6 +125,25 @@ mod tests {
                     label: None,
                 },
             ],
+            ..SweepSpec::default()
+        }
+    }
+
+    #[test]
+    fn load_cases_cross_every_sampled_case() {
+        let mut s = spec(Sampling::LatinHypercube { count: 4, seed: 1 });
+        s.load_cases = vec![ParameterSpec {
+            path: "load".into(),
+            values: Values::List(vec![0.25, 0.5, 1.0]),
+            label: None,
+        }];
+        assert_eq!(case_count(&s), 12);
+        for id in 0..12 {
+            let v = case_values(&s, id);
+            assert_eq!(v.len(), 3);
+            assert_eq!(v[0], [0.25, 0.5, 1.0][id / 4]);
+            // The same candidates in every load case.
+            assert_eq!(v[1..], case_values(&s, id % 4)[1..]);
         }
     }
 

@@ -1,15 +1,18 @@
 //! Headless batch runs: parameter sweeps over a scene, parallel over cases (one World per case),
 //! reproducible (case id → parameters is a pure function), resumable and shardable.
 
+pub mod best;
 pub mod cases;
 pub mod params;
+pub mod plots;
 pub mod results;
 pub mod runner;
 pub mod spec;
 
+pub use best::{Best, GainEntry, GainTable, best_per_load_case};
 pub use results::{CaseResult, Figures, Status};
 pub use runner::{SweepOptions, SweepReport, merge, run_case, run_sweep};
-pub use spec::{ParameterSpec, Sampling, SweepSpec, Values};
+pub use spec::{ParameterSpec, Sampling, Setting, SweepSpec, Values};
 
 /// Reads a sweep spec file; errors carry file, line, column and field.
 pub fn load_spec(path: &std::path::Path) -> Result<SweepSpec, crate::scene::SceneError> {

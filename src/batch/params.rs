@@ -17,6 +17,30 @@ pub fn set(scene: &Scene, assignments: &[(&str, f64)]) -> Result<Scene, String> 
     serde_json::from_value(json).map_err(|e| format!("after setting parameters: {e}"))
 }
 
+/// Checks that every path leads to a number (or an unset optional number) of `scene`, so that a
+/// misspelt path stops a sweep before it starts instead of failing every case.
+pub fn check_paths<'p>(
+    scene: &Scene,
+    paths: impl IntoIterator<Item = &'p str>,
+) -> Result<(), String> {
+    let mut json = serde_json::to_value(scene).map_err(|e| format!("scene to JSON: {e}"))?;
+    for path in paths {
+        match walk(&mut json, path)? {
+            Value::Number(_) | Value::Null => {}
+            other => {
+                let kind = match other {
+                    Value::Object(_) => "a structure",
+                    Value::Array(_) => "a list",
+                    Value::String(_) => "a name",
+                    _ => "not a number",
+                };
+                return Err(format!("{path}: leads to {kind}, not a number"));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Splits `a.b[c].d[0]` into `a`, `b`, `[c]`, `d`, `[0]`.
 fn steps(path: &str) -> Vec<String> {
     let mut out = Vec::new();

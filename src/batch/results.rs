@@ -6,33 +6,58 @@ use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
 
+/// JSON has no NaN: serde_json writes it as `null`, and this reads `null` back as NaN, so that
+/// a failed case's journal line survives a resume.
+fn nan() -> f64 {
+    f64::NAN
+}
+
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// The figures of one case (NaN where a case has no shift or failed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[allow(non_snake_case)] // names carry their units
 pub struct Figures {
     /// Shift command time, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub command_s: f64,
     /// Torque-phase duration, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub torque_phase_s: f64,
     /// Inertia-phase duration, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub inertia_phase_s: f64,
     /// Shift time: torque-phase start to lock, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub shift_time_s: f64,
     /// Jerk integral in the torque phase, m²/s⁵ (eq. 4.1).
+    #[serde(deserialize_with = "nan_if_null")]
     pub jerk_tp: f64,
     /// Jerk integral in the inertia phase, m²/s⁵.
+    #[serde(deserialize_with = "nan_if_null")]
     pub jerk_ip: f64,
     /// Jerk integral over both, m²/s⁵.
+    #[serde(deserialize_with = "nan_if_null")]
     pub jerk_shift: f64,
+    /// Jerk integral over the settling window after the lock, m²/s⁵.
+    #[serde(deserialize_with = "nan_if_null", default = "nan")]
+    pub jerk_after_lock: f64,
     /// Clutch energy in the torque phase, J (eq. 4.2).
+    #[serde(deserialize_with = "nan_if_null")]
     pub energy_tp_J: f64,
     /// Clutch energy in the inertia phase, J.
+    #[serde(deserialize_with = "nan_if_null")]
     pub energy_ip_J: f64,
     /// Clutch energy over both, J.
+    #[serde(deserialize_with = "nan_if_null")]
     pub energy_shift_J: f64,
     /// Peak-to-peak acceleration over the shift, m/s².
+    #[serde(deserialize_with = "nan_if_null")]
     pub accel_p2p_m_s2: f64,
     /// Relative residual of the energy balance.
+    #[serde(deserialize_with = "nan_if_null")]
     pub energy_residual: f64,
 }
 
@@ -50,6 +75,7 @@ impl Figures {
             jerk_tp: get("torque_phase", |p| p.jerk_integral_m2_s5),
             jerk_ip: get("inertia_phase", |p| p.jerk_integral_m2_s5),
             jerk_shift: get("shift", |p| p.jerk_integral_m2_s5),
+            jerk_after_lock: get("after_lock", |p| p.jerk_integral_m2_s5),
             energy_tp_J: get("torque_phase", |p| p.clutch_energy_J),
             energy_ip_J: get("inertia_phase", |p| p.clutch_energy_J),
             energy_shift_J: get("shift", |p| p.clutch_energy_J),
@@ -69,6 +95,7 @@ impl Figures {
             jerk_tp: n,
             jerk_ip: n,
             jerk_shift: n,
+            jerk_after_lock: n,
             energy_tp_J: n,
             energy_ip_J: n,
             energy_shift_J: n,
@@ -78,7 +105,7 @@ impl Figures {
     }
 
     /// Column names, in `values` order.
-    pub const COLUMNS: [&'static str; 12] = [
+    pub const COLUMNS: [&'static str; 13] = [
         "command_s",
         "torque_phase_s",
         "inertia_phase_s",
@@ -86,6 +113,7 @@ impl Figures {
         "jerk_tp_m2_s5",
         "jerk_ip_m2_s5",
         "jerk_shift_m2_s5",
+        "jerk_after_lock_m2_s5",
         "energy_tp_J",
         "energy_ip_J",
         "energy_shift_J",
@@ -94,7 +122,7 @@ impl Figures {
     ];
 
     /// The figures in column order.
-    pub fn values(&self) -> [f64; 12] {
+    pub fn values(&self) -> [f64; 13] {
         [
             self.command_s,
             self.torque_phase_s,
@@ -103,6 +131,7 @@ impl Figures {
             self.jerk_tp,
             self.jerk_ip,
             self.jerk_shift,
+            self.jerk_after_lock,
             self.energy_tp_J,
             self.energy_ip_J,
             self.energy_shift_J,

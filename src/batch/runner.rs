@@ -10,6 +10,7 @@ use crate::sim::Simulation;
 use std::collections::HashSet;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
 use std::sync::mpsc;
 use std::time::Instant;
 
@@ -26,6 +27,8 @@ pub struct SweepOptions {
     pub resume: bool,
     /// Print progress.
     pub progress: bool,
+    /// Set (by a Ctrl-C handler) to stop starting new cases; finished ones are kept.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// What a sweep run did.
@@ -35,12 +38,33 @@ pub struct SweepReport {
     pub cases: usize,
     /// Cases run now (the rest came from the journal).
     pub ran: usize,
+    /// Cases of this shard with a row (all of them unless interrupted).
+    pub finished: usize,
     /// Cases that failed or panicked.
     pub failed: usize,
     /// Wall time, s.
     pub seconds: f64,
     /// The results file.
     pub results: PathBuf,
+    /// The sweep was stopped before every case ran (`--resume` finishes it).
+    pub interrupted: bool,
+}
+
+/// The copy of the spec a sweep folder keeps, so that `merge` and `--resume` know its columns and
+/// can refuse folders of another sweep.
+pub fn spec_path(out: &Path) -> PathBuf {
+    out.join("spec.json")
+}
+
+fn write_spec(out: &Path, spec: &SweepSpec) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(spec).map_err(std::io::Error::other)?;
+    crate::output::write_atomically(&spec_path(out), |tmp| std::fs::write(tmp, text))
+}
+
+/// Reads the spec a sweep folder was run with.
+pub fn read_folder_spec(out: &Path) -> std::io::Result<SweepSpec> {
+    let text = std::fs::read_to_string(spec_path(out))?;
+    serde_json::from_str(&text).map_err(std::io::Error::other)
 }
 
 /// The journal of a sweep folder.
@@ -53,13 +77,7 @@ pub fn run_case(base: &Scene, spec: &SweepSpec, id: usize, trace_dir: Option<&Pa
     let params = case_values(spec, id);
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
         || -> Result<(Figures, Option<String>), String> {
-            let assignments: Vec<(&str, f64)> = spec
-                .parameters
-                .iter()
-                .map(|p| p.path.as_str())
-                .zip(params.iter().copied())
-                .collect();
-            let scene = super::params::set(base, &assignments)?;
+            let scene = super::params::set(base, &spec.assignments(&params))?;
             let built = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
             let mut sim = Simulation::new(&scene, built).map_err(|e| e.to_string())?;
             if trace_dir.is_none() {
@@ -122,7 +140,23 @@ pub fn run_sweep(
     opts: &SweepOptions,
 ) -> std::io::Result<SweepReport> {
     let started = Instant::now();
+    let paths = spec.set.iter().map(|s| s.path.as_str());
+    super::params::check_paths(
+        base,
+        paths.chain(spec.all_parameters().map(|p| p.path.as_str())),
+    )
+    .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
     std::fs::create_dir_all(&opts.out)?;
+    if opts.resume
+        && let Ok(previous) = read_folder_spec(&opts.out)
+        && previous != *spec
+    {
+        return Err(std::io::Error::other(format!(
+            "{} holds a sweep with another spec; --resume needs the same spec",
+            opts.out.display()
+        )));
+    }
+    write_spec(&opts.out, spec)?;
     let journal = journal_path(&opts.out);
     let total = case_count(spec);
     let ids = shard_ids(total, opts.shard.0, opts.shard.1);
@@ -161,7 +195,6 @@ pub fn run_sweep(
     let (tx, rx) = mpsc::channel::<CaseResult>();
     let mut file = std::fs::OpenOptions::new().append(true).open(&journal)?;
     let progress = Progress::new(pending.len(), opts.progress);
-    let mut failed = done.iter().filter(|r| r.status != Status::Ok).count();
     let mut ran = 0;
     std::thread::scope(|scope| -> std::io::Result<()> {
         let pending = &pending;
@@ -170,7 +203,13 @@ pub fn run_sweep(
             pool.install(|| {
                 use rayon::prelude::*;
                 pending.par_iter().for_each_with(tx, |tx, &id| {
-                    let _ = tx.send(run_case(base, spec, id, trace_dir));
+                    let stopped = opts
+                        .stop
+                        .as_ref()
+                        .is_some_and(|s| s.load(Ordering::Relaxed));
+                    if !stopped {
+                        let _ = tx.send(run_case(base, spec, id, trace_dir));
+                    }
                 });
             });
         });
@@ -181,9 +220,6 @@ pub fn run_sweep(
                 serde_json::to_string(&r).map_err(std::io::Error::other)?
             )?;
             file.flush()?;
-            if r.status != Status::Ok {
-                failed += 1;
-            }
             ran += 1;
             progress.tick(ran);
             done.push(r);
@@ -194,15 +230,18 @@ pub fn run_sweep(
     progress.finish(ran);
     let mine: HashSet<usize> = ids.iter().copied().collect();
     done.retain(|r| mine.contains(&r.id));
+    let failed = done.iter().filter(|r| r.status != Status::Ok).count();
     let results = opts.out.join("results.csv");
-    let columns: Vec<String> = spec.parameters.iter().map(|p| p.column()).collect();
+    let columns = spec.columns();
     write_csv(&results, &columns, &done)?;
     Ok(SweepReport {
         cases: ids.len(),
         ran,
+        finished: done.len(),
         failed,
         seconds: started.elapsed().as_secs_f64(),
         results,
+        interrupted: done.len() < ids.len(),
     })
 }
 
@@ -255,9 +294,29 @@ impl Progress {
     }
 }
 
-/// Merges the journals of shard folders into `out/results.csv` (and its journal).
-pub fn merge(spec: &SweepSpec, shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
+/// Merges the journals of shard folders into `out/results.csv` (and its journal and spec). Every
+/// folder must hold the same spec; a case found in several shards is taken once.
+pub fn merge(shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
+    let Some(first) = shards.first() else {
+        return Err(std::io::Error::other(
+            "merge needs at least one shard folder",
+        ));
+    };
+    let spec = read_folder_spec(first)
+        .map_err(|e| std::io::Error::other(format!("{}: {e}", spec_path(first).display())))?;
+    for dir in &shards[1..] {
+        let other = read_folder_spec(dir)
+            .map_err(|e| std::io::Error::other(format!("{}: {e}", spec_path(dir).display())))?;
+        if other != spec {
+            return Err(std::io::Error::other(format!(
+                "{} was run with another spec than {}",
+                dir.display(),
+                first.display()
+            )));
+        }
+    }
     std::fs::create_dir_all(out)?;
+    write_spec(out, &spec)?;
     let mut rows: Vec<CaseResult> = Vec::new();
     let mut seen = HashSet::new();
     for dir in shards {
@@ -276,7 +335,7 @@ pub fn merge(spec: &SweepSpec, shards: &[PathBuf], out: &Path) -> std::io::Resul
             serde_json::to_string(r).map_err(std::io::Error::other)?
         )?;
     }
-    let columns: Vec<String> = spec.parameters.iter().map(|p| p.column()).collect();
+    let columns = spec.columns();
     write_csv(&out.join("results.csv"), &columns, &rows)?;
     Ok(rows.len())
 }

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A parameter sweep over one scene.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
     /// Name of the sweep (for reports).
@@ -12,8 +12,19 @@ pub struct SweepSpec {
     /// How cases are drawn from the parameter ranges.
     #[serde(default)]
     pub sampling: Sampling,
-    /// The varied parameters.
+    /// Fixed settings applied to every case before the varied parameters (e.g. the slopes found
+    /// by an earlier sweep, or a shorter duration for speed).
+    #[serde(default)]
+    pub set: Vec<Setting>,
+    /// Load cases (always a grid, e.g. throttle × grade × mass): every sampled case is run in
+    /// each of them. Empty: one load case, the scene's own.
+    #[serde(default)]
+    pub load_cases: Vec<ParameterSpec>,
+    /// The varied parameters (e.g. controller gains), sampled by `sampling`.
     pub parameters: Vec<ParameterSpec>,
+    /// How to rank cases: with it the sweep writes the best case of each load case.
+    #[serde(default)]
+    pub objective: Option<Objective>,
     /// Keep each case's trace.csv under `DIR/cases/<id>/` (off: sweeps keep only figures).
     #[serde(default)]
     pub keep_traces: bool,
@@ -30,6 +41,67 @@ pub enum Sampling {
     /// `count` cases, each parameter's range cut into `count` strata with one case in each,
     /// strata shuffled independently per parameter (seeded Latin hypercube).
     LatinHypercube { count: usize, seed: u64 },
+}
+
+/// The cost a sweep minimises: `jerk_weight·J/jerk_scale + energy_weight·E/energy_scale`, with J
+/// the jerk integral (eq. 4.1) over the torque and inertia phases plus, unless
+/// `include_after_lock` is false, the settling window after the lock, and E the clutch energy
+/// (eq. 4.2) over both phases. Without the window an optimiser learns to leave the transient for
+/// after the lock, where eq. 4.1 does not look. Cases that failed, have no shift, or shift slower
+/// than `max_shift_time_s` are not candidates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)] // names carry their units
+pub struct Objective {
+    /// Weight of the jerk term.
+    #[serde(default = "one")]
+    pub jerk_weight: f64,
+    /// Weight of the clutch-energy term.
+    #[serde(default = "one")]
+    pub energy_weight: f64,
+    /// Jerk that counts as 1 (e.g. the open-loop shift's), m²/s⁵.
+    pub jerk_scale_m2_s5: f64,
+    /// Clutch energy that counts as 1, J.
+    pub energy_scale_J: f64,
+    /// Longest acceptable shift (torque-phase start to lock), s.
+    #[serde(default)]
+    pub max_shift_time_s: Option<f64>,
+    /// Count the jerk of the settling window after the lock too.
+    #[serde(default = "yes")]
+    pub include_after_lock: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Objective {
+    /// The cost of a case's figures; `None` when the case is no candidate.
+    pub fn cost(&self, f: &super::results::Figures) -> Option<f64> {
+        let jerk = if self.include_after_lock {
+            f.jerk_shift + f.jerk_after_lock
+        } else {
+            f.jerk_shift
+        };
+        let c = self.jerk_weight * jerk / self.jerk_scale_m2_s5
+            + self.energy_weight * f.energy_shift_J / self.energy_scale_J;
+        let in_time = self.max_shift_time_s.is_none_or(|t| f.shift_time_s <= t);
+        (c.is_finite() && in_time).then_some(c)
+    }
+}
+
+/// One fixed setting: a scene path and its value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Setting {
+    /// Path into the scene, as for [`ParameterSpec::path`].
+    pub path: String,
+    /// The value, in the field's unit.
+    pub value: f64,
 }
 
 /// One varied parameter.
@@ -97,12 +169,54 @@ impl Values {
 }
 
 impl SweepSpec {
+    /// Every case's assignments: the fixed settings, then the varied parameters with `values`.
+    pub fn assignments<'s>(&'s self, values: &[f64]) -> Vec<(&'s str, f64)> {
+        self.set
+            .iter()
+            .map(|s| (s.path.as_str(), s.value))
+            .chain(
+                self.all_parameters()
+                    .map(|p| p.path.as_str())
+                    .zip(values.iter().copied()),
+            )
+            .collect()
+    }
+
+    /// The load-case parameters, then the sampled ones: the order of a case's values.
+    pub fn all_parameters(&self) -> impl Iterator<Item = &ParameterSpec> {
+        self.load_cases.iter().chain(&self.parameters)
+    }
+
+    /// The parameter columns of results.csv.
+    pub fn columns(&self) -> Vec<String> {
+        self.all_parameters().map(ParameterSpec::column).collect()
+    }
+
     /// Checks what parses but cannot make a sweep.
     pub fn validate(&self) -> Result<(), String> {
         if self.parameters.is_empty() {
             return Err("a sweep needs at least one parameter".into());
         }
-        for p in &self.parameters {
+        for s in &self.set {
+            if !s.value.is_finite() {
+                return Err(format!("set {}: the value must be finite", s.path));
+            }
+        }
+        if let Some(o) = &self.objective {
+            let positive = |v: f64| v.is_finite() && v > 0.0;
+            if !positive(o.jerk_scale_m2_s5) || !positive(o.energy_scale_J) {
+                return Err("objective: the scales must be positive".into());
+            }
+            if !(o.jerk_weight >= 0.0 && o.energy_weight >= 0.0) {
+                return Err("objective: the weights must not be negative".into());
+            }
+        }
+        for p in &self.load_cases {
+            if let Values::Range { steps: 0, .. } = p.values {
+                return Err(format!("{}: a load-case range needs steps >= 1", p.path));
+            }
+        }
+        for p in self.all_parameters() {
             match &p.values {
                 Values::Range { from, to, steps } => {
                     if !from.is_finite() || !to.is_finite() {

@@ -14,6 +14,8 @@ pub struct QualityMeter {
     marks: Vec<(f64, f64)>,
     /// Acceleration samples (time, value), kept only while the extremes are asked for.
     accel: Vec<(f64, f64)>,
+    /// ∫ j² dt from the first sample to each sample, m²/s⁵ (parallel to `accel`).
+    cumulative_at: Vec<f64>,
 }
 
 impl QualityMeter {
@@ -36,6 +38,7 @@ impl QualityMeter {
                 self.cumulative += j * j * (t - t0);
             }
         }
+        self.cumulative_at.push(self.cumulative);
         self.accel.push((t, a));
         self.last = Some((t, a));
     }
@@ -48,13 +51,25 @@ impl QualityMeter {
             }
             match self.last {
                 Some((tl, _)) if t >= tl => Some(self.cumulative),
-                _ => None,
+                _ => self.cumulative_between_samples(t),
             }
         };
         Some(at(end)? - at(start)?)
     }
 
     /// Peak-to-peak acceleration of the samples within `[start, end]`, m/s².
+    /// ∫ j² dt up to a time between two samples: the jerk is constant between samples, so the
+    /// integral grows linearly there. `None` before the first sample.
+    fn cumulative_between_samples(&self, t: f64) -> Option<f64> {
+        let k = self.accel.partition_point(|&(ts, _)| ts <= t);
+        if k == 0 || k >= self.accel.len() {
+            return None;
+        }
+        let ((t0, a0), (t1, a1)) = (self.accel[k - 1], self.accel[k]);
+        let j = (a1 - a0) / (t1 - t0);
+        Some(self.cumulative_at[k - 1] + j * j * (t - t0))
+    }
+
     pub fn accel_peak_to_peak(&self, start: f64, end: f64) -> Option<f64> {
         let inside = self
             .accel
@@ -81,5 +96,7 @@ mod tests {
         m.sample(2.0, 4.0, std::iter::empty());
         assert!((m.jerk_integral(0.25, 2.0).unwrap() - 7.0).abs() < 1e-12);
         assert_eq!(m.accel_peak_to_peak(0.5, 2.0), Some(2.0));
+        // Between samples without a boundary: j = 2 on (1, 2), so 0.5 s of it is 2.
+        assert!((m.jerk_integral(1.25, 1.75).unwrap() - 2.0).abs() < 1e-12);
     }
 }

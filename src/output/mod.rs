@@ -1,5 +1,6 @@
 //! What a run leaves behind for people and tools: `trace.csv`, `summary.json` and PNG plots.
 
+pub mod compare;
 pub mod plots;
 pub mod summary;
 pub mod trace;
@@ -44,7 +45,7 @@ pub fn write_run(
 }
 
 /// Writes through a temporary file and renames it, so a reader never sees half a file.
-fn write_atomically(
+pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {

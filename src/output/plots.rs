@@ -89,6 +89,8 @@ pub struct Series<'a> {
     pub x: &'a [f64],
     /// Ordinates; pairs beyond the shorter of `x` and `y` are ignored.
     pub y: &'a [f64],
+    /// Drawn as dots (a scatter of cases) instead of a line.
+    pub dots: bool,
 }
 
 /// Writes the standard plots of a run into `dir` (created if missing) and returns the paths written.
@@ -231,6 +233,7 @@ pub fn line_chart(
             label: s.label.clone(),
             x: s.x,
             y: s.y,
+            dots: s.dots,
         })
         .collect();
     let panels = [Panel {
@@ -238,6 +241,31 @@ pub fn line_chart(
         series: lines,
     }];
     if draw_figure(path, title, x_label, &panels, shaded, None)? {
+        Ok(())
+    } else {
+        Err(PlotError(format!(
+            "{}: no finite data points to plot",
+            path.display()
+        )))
+    }
+}
+
+/// Draws a figure of stacked panels sharing one x axis into the PNG file `path`; each panel is
+/// its y-axis name and its series. Fails when no series holds a finite point.
+pub fn panel_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(&str, Vec<Series>)],
+) -> Result<(), PlotError> {
+    let panels: Vec<Panel> = panels
+        .iter()
+        .map(|(y_label, series)| Panel {
+            y_label,
+            series: series.clone(),
+        })
+        .collect();
+    if draw_figure(path, title, x_label, &panels, &[], None)? {
         Ok(())
     } else {
         Err(PlotError(format!(
@@ -321,6 +349,7 @@ fn line<'a>(label: &str, x: &'a [f64], y: &'a [f64]) -> Series<'a> {
         label: label.to_string(),
         x,
         y,
+        dots: false,
     }
 }
 
@@ -448,7 +477,15 @@ fn draw_figure(
 
     let mut legend: Vec<LegendEntry> = Vec::new();
     let mut line_index = 0;
+    // Panels that show the same runs (the same labels in the same order) give each run one
+    // colour in every panel and one legend entry.
+    let labels = |p: &Panel| p.series.iter().map(|s| s.label.clone()).collect::<Vec<_>>();
+    let same_runs = panels.len() > 1 && panels.iter().all(|p| labels(p) == labels(&panels[0]));
     for (i, (panel, area)) in panels.iter().zip(&panel_areas).enumerate() {
+        if same_runs {
+            line_index = 0;
+        }
+        let in_legend = !same_runs || i == 0;
         let bottom = i + 1 == panels.len();
         let y_range = finite_range(
             panel
@@ -545,6 +582,16 @@ fn draw_figure(
         for s in &panel.series {
             let colour = LINE_COLOURS[line_index % LINE_COLOURS.len()];
             line_index += 1;
+            if s.dots {
+                let dots = points(s).flatten().filter(|&(x, _)| in_window(x));
+                chart
+                    .draw_series(dots.map(|p| Circle::new(p, 3, colour.mix(0.6).filled())))
+                    .map_err(|e| fail(path, e))?;
+                if in_legend {
+                    legend.push(LegendEntry::Dots(s.label.clone(), colour));
+                }
+                continue;
+            }
             // Non-finite points and points outside the window split the line into runs, each
             // drawn on its own, so no segment bridges a gap.
             let mut run: Vec<(f64, f64)> = Vec::new();
@@ -555,7 +602,9 @@ fn draw_figure(
                 }
             }
             draw_run(&mut chart, &mut run, colour).map_err(|e| fail(path, e))?;
-            legend.push(LegendEntry::Line(s.label.clone(), colour));
+            if in_legend {
+                legend.push(LegendEntry::Line(s.label.clone(), colour));
+            }
         }
     }
 
@@ -594,6 +643,7 @@ fn draw_run<DB: DrawingBackend>(
 /// One row of the legend: a data line or a shaded phase.
 enum LegendEntry {
     Line(String, RGBColor),
+    Dots(String, RGBColor),
     Shade(String, RGBColor),
 }
 
@@ -619,7 +669,7 @@ fn draw_legend<DB: DrawingBackend>(
     let mut previous_was_line = true;
     for entry in &entries[..shown] {
         let (label, is_line) = match entry {
-            LegendEntry::Line(label, _) => (label, true),
+            LegendEntry::Line(label, _) | LegendEntry::Dots(label, _) => (label, true),
             LegendEntry::Shade(label, _) => (label, false),
         };
         // A little air between the series block and the phase block.
@@ -631,6 +681,11 @@ fn draw_legend<DB: DrawingBackend>(
             LegendEntry::Line(_, colour) => {
                 let sample = vec![(x0, y), (x0 + sample_w, y)];
                 area.draw(&PathElement::new(sample, colour.stroke_width(3)))?;
+            }
+            LegendEntry::Dots(_, colour) => {
+                for dx in [6, 15, 24] {
+                    area.draw(&Circle::new((x0 + dx, y), 3, colour.filled()))?;
+                }
             }
             LegendEntry::Shade(_, colour) => {
                 let corners = [(x0, y - 8), (x0 + sample_w, y + 8)];

@@ -8,6 +8,11 @@ use crate::sim::{LoggedEvent, RunResult};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
+/// Length of the window after the lock in which the driveline settles into the new gear, s. The
+/// thesis counts jerk in the torque and inertia phases only (eq. 4.1); a controller can look good
+/// there by leaving a transient for after the lock, so the summary also reports this window.
+pub const AFTER_LOCK_WINDOW_S: f64 = 0.5;
+
 /// A shift command.
 #[derive(Debug, Clone, Serialize)]
 pub struct CommandRecord {
@@ -32,7 +37,9 @@ pub struct Summary {
     pub shift_commands: Vec<CommandRecord>,
     /// Every phase interval in order.
     pub phase_intervals: Vec<PhaseInterval>,
-    /// Figures of the first shift: `torque_phase`, `inertia_phase` and `shift` (the two together).
+    /// Figures of the first shift: `torque_phase`, `inertia_phase`, `shift` (the two together) and
+    /// `after_lock` (the [`AFTER_LOCK_WINDOW_S`] after the lock; its clutch energy is null, the
+    /// on-coming clutch being locked).
     pub phases: BTreeMap<String, PhaseQuality>,
     /// Energy bookkeeping.
     pub energy_balance: EnergyBalance,
@@ -75,6 +82,18 @@ impl Summary {
                         "inertia_phase".into(),
                         phase_quality(&run.quality, shift, ip, on),
                     );
+                }
+                if let Some(ip) = &ip
+                    && ip.end_s + AFTER_LOCK_WINDOW_S <= run.end_time_s
+                {
+                    let after = PhaseInterval {
+                        name: "after_lock".into(),
+                        start_s: ip.end_s,
+                        end_s: ip.end_s + AFTER_LOCK_WINDOW_S,
+                    };
+                    let mut q = phase_quality(&run.quality, shift, &after, on);
+                    q.clutch_energy_J = f64::NAN;
+                    phases.insert("after_lock".into(), q);
                 }
                 if let (Some(tp), Some(ip)) = (tp, ip) {
                     let whole = PhaseInterval {

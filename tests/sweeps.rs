@@ -1,0 +1,226 @@
+//! Sweeps: cases are a pure function of the spec, shards partition the cases, a resumed sweep
+//! repeats no finished case and loses none, a failing case is recorded and the sweep completes,
+//! and merged shards equal the unsharded run.
+
+use shiftlab::batch::cases::{case_count, case_values, shard_ids};
+use shiftlab::batch::runner::journal_path;
+use shiftlab::batch::{GainTable, Status, SweepOptions, SweepSpec, best_per_load_case, run_sweep};
+use shiftlab::scene::Scene;
+use std::path::{Path, PathBuf};
+
+fn scene() -> Scene {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_45rfe_1_2_closed_loop.ron");
+    shiftlab::scene::load_file(&path).expect("scene loads").0
+}
+
+fn spec(text: &str) -> SweepSpec {
+    let spec: SweepSpec = shiftlab::scene::parse_ron("<test spec>", text).expect("spec parses");
+    spec.validate().expect("spec is valid");
+    spec
+}
+
+/// Six short cases (the shift is over by 3.4 s) over the torque-phase slope and the mass.
+const SPEC: &str = r#"(
+    name: "test",
+    sampling: Grid,
+    set: [(path: "solver.duration_s", value: 3.4)],
+    parameters: [
+        (path: "transmission.shifts[0].actuator.torque_phase.slope_Nm_per_s",
+         values: List([-1500.0, -3000.0, -4500.0]), label: "tp_slope"),
+        (path: "bodies[vehicle].mass_kg", values: List([2000.0, 2300.0])),
+    ],
+)"#;
+
+fn out(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shiftlab_sweeps_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn options(dir: &Path, jobs: usize, shard: (usize, usize), resume: bool) -> SweepOptions {
+    SweepOptions {
+        out: dir.to_path_buf(),
+        jobs,
+        shard,
+        resume,
+        progress: false,
+        stop: None,
+    }
+}
+
+fn results(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("results.csv")).expect("results.csv")
+}
+
+#[test]
+fn same_seed_same_cases_and_shards_partition_them() {
+    let text = |seed: u64| {
+        format!(
+            r#"(sampling: LatinHypercube(count: 40, seed: {seed}),
+                parameters: [(path: "a", values: Range(from: 0.0, to: 1.0, steps: 0)),
+                             (path: "b", values: Range(from: -5.0, to: 5.0, steps: 0))])"#
+        )
+    };
+    let (a, b, c) = (spec(&text(1)), spec(&text(1)), spec(&text(2)));
+    let all = |s: &SweepSpec| {
+        (0..case_count(s))
+            .map(|i| case_values(s, i))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(all(&a), all(&b));
+    assert_ne!(all(&a), all(&c));
+    for n in [1, 3, 7, 40, 41] {
+        let mut ids: Vec<usize> = (0..n).flat_map(|i| shard_ids(40, i, n)).collect();
+        ids.sort();
+        assert_eq!(ids, (0..40).collect::<Vec<_>>(), "{n} shards");
+    }
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_run_for_any_jobs() {
+    let (base, spec) = (scene(), spec(SPEC));
+    let whole = out("whole");
+    let report = run_sweep(&base, &spec, &options(&whole, 2, (0, 1), false)).unwrap();
+    assert_eq!((report.cases, report.ran, report.failed), (6, 6, 0));
+    let single = out("single");
+    run_sweep(&base, &spec, &options(&single, 1, (0, 1), false)).unwrap();
+    assert_eq!(
+        results(&whole),
+        results(&single),
+        "1 job and 2 jobs agree bit for bit"
+    );
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            let dir = out(&format!("shard{i}"));
+            let r = run_sweep(&base, &spec, &options(&dir, 1, (i, 3), false)).unwrap();
+            assert_eq!(r.cases, 2);
+            dir
+        })
+        .collect();
+    let merged = out("merged");
+    assert_eq!(shiftlab::batch::merge(&shards, &merged).unwrap(), 6);
+    assert_eq!(results(&merged), results(&whole));
+    // The figures vary with the parameters: a heavier vehicle shifts at another time.
+    let rows = shiftlab::batch::results::read_journal(&journal_path(&whole));
+    let by = |id: usize| rows.iter().find(|r| r.id == id).unwrap();
+    assert_ne!(by(0).figures.shift_time_s, by(1).figures.shift_time_s);
+}
+
+#[test]
+fn a_resumed_sweep_repeats_no_finished_case_and_loses_none() {
+    let (base, spec) = (scene(), spec(SPEC));
+    let reference = out("reference");
+    run_sweep(&base, &spec, &options(&reference, 2, (0, 1), false)).unwrap();
+    // An interrupted sweep: three cases in the journal, the last line cut off mid-write (a
+    // kill -9), no results.csv yet.
+    let dir = out("interrupted");
+    std::fs::create_dir_all(&dir).unwrap();
+    let journal = std::fs::read_to_string(journal_path(&reference)).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    let mut partial = lines[..3].join("\n");
+    partial.push('\n');
+    partial.push_str(&lines[3][..lines[3].len() / 2]);
+    std::fs::write(journal_path(&dir), partial).unwrap();
+    let report = run_sweep(&base, &spec, &options(&dir, 2, (0, 1), true)).unwrap();
+    assert_eq!(report.ran, 3, "only the three unfinished cases run");
+    assert_eq!(report.finished, 6);
+    assert!(!report.interrupted);
+    assert_eq!(results(&dir), results(&reference));
+    // Resuming a finished sweep runs nothing.
+    let again = run_sweep(&base, &spec, &options(&dir, 2, (0, 1), true)).unwrap();
+    assert_eq!(again.ran, 0);
+    assert_eq!(results(&dir), results(&reference));
+}
+
+#[test]
+fn a_stopped_sweep_keeps_what_finished() {
+    let (base, spec) = (scene(), spec(SPEC));
+    let dir = out("stopped");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let mut opts = options(&dir, 1, (0, 1), false);
+    opts.stop = Some(stop);
+    let report = run_sweep(&base, &spec, &opts).unwrap();
+    assert!(report.interrupted);
+    assert_eq!(report.ran, 0);
+    assert_eq!(results(&dir).lines().count(), 1, "a header and no rows");
+    let report = run_sweep(&base, &spec, &options(&dir, 2, (0, 1), true)).unwrap();
+    assert_eq!((report.ran, report.finished), (6, 6));
+}
+
+#[test]
+fn a_failing_case_is_recorded_and_the_sweep_completes() {
+    let base = scene();
+    let spec = spec(
+        r#"(set: [(path: "solver.duration_s", value: 3.4)],
+            parameters: [(path: "bodies[vehicle].mass_kg", values: List([2100.0, -50.0, 2300.0]))])"#,
+    );
+    let dir = out("failing");
+    let report = run_sweep(&base, &spec, &options(&dir, 2, (0, 1), false)).unwrap();
+    assert_eq!((report.cases, report.failed), (3, 1));
+    let rows = shiftlab::batch::results::read_journal(&journal_path(&dir));
+    assert_eq!(
+        rows.len(),
+        3,
+        "the failed case's line reads back (NaN figures as null)"
+    );
+    let bad = rows.iter().find(|r| r.id == 1).unwrap();
+    assert_eq!(bad.status, Status::Failed);
+    let message = bad.error.as_deref().unwrap();
+    assert!(message.contains("mass"), "{message}");
+    assert!(
+        rows.iter()
+            .filter(|r| r.id != 1)
+            .all(|r| r.status == Status::Ok)
+    );
+    let csv = results(&dir);
+    assert!(csv.lines().nth(2).unwrap().contains(",failed,"), "{csv}");
+}
+
+#[test]
+fn a_misspelt_path_stops_the_sweep_before_it_starts() {
+    let spec = spec(r#"(parameters: [(path: "bodies[vehicle].mass_kgg", values: List([1.0]))])"#);
+    let dir = out("misspelt");
+    let err = run_sweep(&scene(), &spec, &options(&dir, 1, (0, 1), false)).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("mass_kgg") && message.contains("mass_kg"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_best_case_per_load_case_minimises_the_objective() {
+    let base = scene();
+    let spec = spec(
+        r#"(set: [(path: "solver.duration_s", value: 4.5)],
+            load_cases: [(path: "bodies[vehicle].mass_kg", values: List([1900.0, 2400.0]))],
+            parameters: [(path: "transmission.shifts[0].actuator.torque_phase.slope_Nm_per_s",
+                          values: List([-1000.0, -2500.0, -4500.0]))],
+            objective: (jerk_scale_m2_s5: 50.0, energy_scale_J: 27000.0))"#,
+    );
+    let dir = out("best");
+    run_sweep(&base, &spec, &options(&dir, 2, (0, 1), false)).unwrap();
+    let rows = shiftlab::batch::results::read_journal(&journal_path(&dir));
+    let objective = spec.objective.as_ref().unwrap();
+    let best = best_per_load_case(&spec, objective, &rows);
+    assert_eq!(best.len(), 2);
+    for b in &best {
+        // Independently: the lowest cost among the load case's three rows.
+        let own: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.id / 3 == b.load_case)
+            .map(|r| {
+                (r.figures.jerk_shift + r.figures.jerk_after_lock) / 50.0
+                    + r.figures.energy_shift_J / 27000.0
+            })
+            .collect();
+        let min = own.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(b.cost, min);
+        assert_eq!(b.candidates, 3);
+    }
+    let table = GainTable::from_best(&spec, &best);
+    assert_eq!(table.entries.len(), 2);
+    assert_eq!(table.lookup(&[2000.0]).unwrap().load, vec![1900.0]);
+    assert_eq!(table.lookup(&[2300.0]).unwrap().load, vec![2400.0]);
+}

@@ -284,7 +284,7 @@ fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots
     let rows = shiftlab::batch::results::read_journal(&shiftlab::batch::runner::journal_path(dir));
     if let Some(objective) = &spec.objective {
         let best = shiftlab::batch::best_per_load_case(spec, objective, &rows);
-        let table = shiftlab::batch::GainTable::from_best(spec, &best);
+        let table = shiftlab::batch::gain_table(spec, &best);
         let columns = spec.columns();
         for b in &best {
             let values: Vec<String> = columns

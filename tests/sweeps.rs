@@ -219,8 +219,75 @@ fn the_best_case_per_load_case_minimises_the_objective() {
         assert_eq!(b.cost, min);
         assert_eq!(b.candidates, 3);
     }
-    let table = GainTable::from_best(&spec, &best);
+    let table: GainTable = shiftlab::batch::gain_table(&spec, &best);
     assert_eq!(table.entries.len(), 2);
     assert_eq!(table.lookup(&[2000.0]).unwrap().load, vec![1900.0]);
     assert_eq!(table.lookup(&[2300.0]).unwrap().load, vec![2400.0]);
+}
+
+#[test]
+fn a_light_throttle_heavy_case_finishes() {
+    // Found by the calibration sweep: at 25 % throttle, −5 % grade and 2340 kg a signal's
+    // breakpoint rounded onto the plant's time and the step loop never advanced.
+    let scene = shiftlab::scene::paths::set(
+        &scene(),
+        &[
+            ("channels[throttle].signal.Constant", 0.25),
+            ("road.grade_rad", -0.05),
+            ("bodies[vehicle].mass_kg", 2340.0),
+        ],
+    )
+    .unwrap();
+    let (scene, built) = shiftlab::scene::rebuild(&scene).unwrap();
+    let result = shiftlab::sim::Simulation::new(&scene, built)
+        .unwrap()
+        .without_trace()
+        .run();
+    assert!(result.error.is_none(), "{:?}", result.error);
+    assert_eq!(result.end_time_s, scene.solver.duration_s);
+    assert!(
+        result.shift.is_some_and(|s| !s.commands.is_empty()),
+        "the shift was commanded"
+    );
+}
+
+#[test]
+fn the_scheduled_scene_takes_the_nearest_entry_of_its_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let table: GainTable =
+        shiftlab::scene::read_ron(&root.join("calibration/gain_table.ron"), "gain table").unwrap();
+    let path = root.join("scenes/jeep_wj_45rfe_1_2_scheduled.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (throttle, grade, mass) in [
+        (0.75, 0.0, 1950.0),
+        (0.55, 0.06, 2300.0),
+        (1.0, 0.1, 1500.0),
+    ] {
+        let changed = text
+            .replace(
+                "signal: Constant(0.75)",
+                &format!("signal: Constant({throttle})"),
+            )
+            .replace("grade_rad: 0.0", &format!("grade_rad: {grade}"))
+            .replace("mass_kg: 1950", &format!("mass_kg: {mass}"));
+        let (scene, _) = shiftlab::scene::load_str(&path.display().to_string(), &changed).unwrap();
+        // The nearest entry, worked out here: axes scaled by the table's span on each.
+        let span = |k: usize| {
+            let v = table.entries.iter().map(|e| e.load[k]);
+            v.clone().fold(f64::NEG_INFINITY, f64::max) - v.fold(f64::INFINITY, f64::min)
+        };
+        let load = [throttle, grade, mass];
+        let d = |e: &shiftlab::batch::GainEntry| -> f64 {
+            (0..3)
+                .map(|k| ((e.load[k] - load[k]) / span(k)).powi(2))
+                .sum()
+        };
+        let nearest = table
+            .entries
+            .iter()
+            .min_by(|a, b| d(a).total_cmp(&d(b)))
+            .unwrap();
+        let got = shiftlab::scene::paths::get(&scene, &table.parameter_paths).unwrap();
+        assert_eq!(got, nearest.values, "load {load:?}");
+    }
 }

@@ -3,13 +3,13 @@
 
 pub mod best;
 pub mod cases;
-pub mod params;
 pub mod plots;
 pub mod results;
 pub mod runner;
 pub mod spec;
 
-pub use best::{Best, GainEntry, GainTable, best_per_load_case};
+pub use crate::scene::schedule::{GainEntry, GainTable};
+pub use best::{Best, best_per_load_case, gain_table};
 pub use results::{CaseResult, Figures, Status};
 pub use runner::{SweepOptions, SweepReport, merge, run_case, run_sweep};
 pub use spec::{ParameterSpec, Sampling, Setting, SweepSpec, Values};

@@ -42,14 +42,41 @@ pub fn write_sweep_plots(
         return Ok(Vec::new());
     }
     let mut written = Vec::new();
-    let energy_kj: Vec<f64> = ok.iter().map(|r| r.figures.energy_shift_J / 1e3).collect();
-    let jerk: Vec<f64> = ok.iter().map(|r| r.figures.jerk_shift).collect();
     let front = pareto_front(rows);
     let by_id = |id: usize| {
         rows.iter()
             .find(|r| r.id == id)
             .expect("front ids are rows")
     };
+    // Unstable candidates can have jerk integrals a hundred times the rest; scaled to them, the
+    // well-behaved cases would sit in a flat line at the bottom. Show up to five times the 10th
+    // percentile (or everything, if the spread is small) and say how many lie above.
+    let mut sorted: Vec<f64> = ok
+        .iter()
+        .map(|r| r.figures.jerk_shift)
+        .filter(|j| j.is_finite())
+        .collect();
+    sorted.sort_by(f64::total_cmp);
+    let q10 = sorted
+        .get(sorted.len() / 10)
+        .copied()
+        .unwrap_or(f64::INFINITY);
+    let cap = if sorted.last().is_some_and(|&top| top <= 5.0 * q10) {
+        f64::INFINITY
+    } else {
+        5.0 * q10
+    };
+    let shown: Vec<&&CaseResult> = ok.iter().filter(|r| r.figures.jerk_shift <= cap).collect();
+    let above = ok.len() - shown.len();
+    let front: Vec<usize> = front
+        .into_iter()
+        .filter(|&id| by_id(id).figures.jerk_shift <= cap)
+        .collect();
+    let energy_kj: Vec<f64> = shown
+        .iter()
+        .map(|r| r.figures.energy_shift_J / 1e3)
+        .collect();
+    let jerk: Vec<f64> = shown.iter().map(|r| r.figures.jerk_shift).collect();
     let front_e: Vec<f64> = front
         .iter()
         .map(|&id| by_id(id).figures.energy_shift_J / 1e3)
@@ -71,13 +98,17 @@ pub fn write_sweep_plots(
             "jerk integral (eq. 4.1), m²/s⁵",
             vec![
                 Series {
-                    label: format!("{} cases", ok.len()),
+                    label: if above > 0 {
+                        format!("{} cases ({above} above)", shown.len())
+                    } else {
+                        format!("{} cases", shown.len())
+                    },
                     x: &energy_kj,
                     y: &jerk,
                     dots: true,
                 },
                 Series {
-                    label: format!("Pareto front ({})", front.len()),
+                    label: format!("Pareto front ({} shown)", front.len()),
                     x: &front_e,
                     y: &front_j,
                     dots: false,

@@ -77,8 +77,8 @@ pub fn run_case(base: &Scene, spec: &SweepSpec, id: usize, trace_dir: Option<&Pa
     let params = case_values(spec, id);
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
         || -> Result<(Figures, Option<String>), String> {
-            let scene = super::params::set(base, &spec.assignments(&params))?;
-            let built = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
+            let scene = crate::scene::paths::set(base, &spec.assignments(&params))?;
+            let (scene, built) = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
             let mut sim = Simulation::new(&scene, built).map_err(|e| e.to_string())?;
             if trace_dir.is_none() {
                 sim = sim.without_trace();
@@ -141,7 +141,7 @@ pub fn run_sweep(
 ) -> std::io::Result<SweepReport> {
     let started = Instant::now();
     let paths = spec.set.iter().map(|s| s.path.as_str());
-    super::params::check_paths(
+    crate::scene::paths::check_paths(
         base,
         paths.chain(spec.all_parameters().map(|p| p.path.as_str())),
     )

@@ -194,8 +194,8 @@ impl SweepSpec {
 
     /// Checks what parses but cannot make a sweep.
     pub fn validate(&self) -> Result<(), String> {
-        if self.parameters.is_empty() {
-            return Err("a sweep needs at least one parameter".into());
+        if self.parameters.is_empty() && self.load_cases.is_empty() {
+            return Err("a sweep needs at least one parameter or load case".into());
         }
         for s in &self.set {
             if !s.value.is_finite() {

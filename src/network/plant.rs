@@ -606,6 +606,15 @@ impl Plant {
                 h
             };
             if h <= 1e-14 * self.t.abs().max(1.0) {
+                // Stops at breakpoints count against the budget too, so that no loop of them
+                // can hang a run.
+                steps += 1;
+                if steps > self.opts.max_steps_per_tick {
+                    return Err(PlantError::StepBudget {
+                        time_s: self.t,
+                        steps: self.opts.max_steps_per_tick,
+                    });
+                }
                 if stop - self.t <= 1e-12 * stop.abs().max(1.0) {
                     self.t = stop;
                     if stop < t_end {

@@ -105,11 +105,34 @@ fn parse_error(file: &str, source: &str, e: &ron::error::SpannedError) -> SceneE
     }
 }
 
-/// Parses and builds a scene from RON text.
+/// Parses and builds a scene from RON text; a gain schedule's table is found relative to the
+/// folder of `file`.
 pub fn load_str(file: &str, source: &str) -> Result<(Scene, BuiltScene), SceneError> {
-    let scene = parse(file, source)?;
-    let built = build(&scene, &SourceMap::new(file, source))?;
+    let mut scene = parse(file, source)?;
+    let map = SourceMap::new(file, source);
+    if let Some(schedule) = &mut scene.gain_schedule {
+        // From here on the table's path holds from the working folder, so that a scene changed
+        // in memory (a sweep's case) finds it too.
+        let folder = Path::new(file).parent().unwrap_or(Path::new(""));
+        schedule.table = folder.join(&schedule.table);
+    }
+    let scene = scheduled(scene, &map)?;
+    let built = build(&scene, &map)?;
     Ok((scene, built))
+}
+
+/// The scene with its gain schedule applied (see [`super::schedule`]).
+fn scheduled(scene: Scene, map: &SourceMap) -> Result<Scene, SceneError> {
+    use super::error::Step;
+    match super::schedule::apply(&scene, Path::new("")) {
+        Ok(Some(s)) => Ok(s),
+        Ok(None) => Ok(scene),
+        Err(message) => Err(map.error_path(
+            &[Step::Field("gain_schedule"), Step::Field("table")],
+            "gain_schedule.table",
+            message,
+        )),
+    }
 }
 
 /// Reads, parses and builds a scene file.
@@ -125,10 +148,14 @@ pub fn load_file(path: &Path) -> Result<(Scene, BuiltScene), SceneError> {
     load_str(&file, &source)
 }
 
-/// Rebuilds a scene that was changed in memory (a sweep's case); errors carry the scene's name.
-pub fn rebuild(scene: &Scene) -> Result<BuiltScene, SceneError> {
+/// Rebuilds a scene that was changed in memory (a sweep's case): the scene as it runs (its gain
+/// schedule applied) and its build. Errors carry the scene's name.
+pub fn rebuild(scene: &Scene) -> Result<(Scene, BuiltScene), SceneError> {
     let text =
         ron::ser::to_string_pretty(scene, ron::ser::PrettyConfig::default()).unwrap_or_default();
     let label = format!("<{}>", scene.name);
-    build(scene, &SourceMap::new(&label, &text))
+    let map = SourceMap::new(&label, &text);
+    let scene = scheduled(scene.clone(), &map)?;
+    let built = build(&scene, &map)?;
+    Ok((scene, built))
 }

@@ -3,6 +3,8 @@
 pub mod build;
 pub mod error;
 pub mod load;
+pub mod paths;
+pub mod schedule;
 pub mod schema;
 
 pub use build::BuiltScene;

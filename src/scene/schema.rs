@@ -39,6 +39,9 @@ pub struct Scene {
     /// Which members and parts the vehicle-level trace columns read.
     #[serde(default)]
     pub sensors: SensorSpec,
+    /// Take controller settings from a gain table by the scene's load case.
+    #[serde(default)]
+    pub gain_schedule: Option<super::schedule::GainScheduleSpec>,
 }
 
 /// Run length, control tick and integration accuracy.

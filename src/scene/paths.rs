@@ -17,6 +17,19 @@ pub fn set(scene: &Scene, assignments: &[(&str, f64)]) -> Result<Scene, String> 
     serde_json::from_value(json).map_err(|e| format!("after setting parameters: {e}"))
 }
 
+/// The numbers at `paths` in `scene`.
+pub fn get(scene: &Scene, paths: &[String]) -> Result<Vec<f64>, String> {
+    let mut json = serde_json::to_value(scene).map_err(|e| format!("scene to JSON: {e}"))?;
+    paths
+        .iter()
+        .map(|path| {
+            walk(&mut json, path)?
+                .as_f64()
+                .ok_or_else(|| format!("{path}: not a number in this scene"))
+        })
+        .collect()
+}
+
 /// Checks that every path leads to a number (or an unset optional number) of `scene`, so that a
 /// misspelt path stops a sweep before it starts instead of failing every case.
 pub fn check_paths<'p>(

@@ -1,6 +1,7 @@
 //! The drivetrain as a network of members, rigid couplings, friction elements and force elements;
 //! the mode logic of its friction elements; and the plant that integrates it between control ticks.
 
+pub mod kinematics;
 pub mod mode;
 pub mod plant;
 pub mod topology;

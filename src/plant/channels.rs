@@ -47,7 +47,16 @@ impl Channel {
         match &self.source {
             ChannelSource::Held(_) => None,
             ChannelSource::Signal { signal, started_s } => {
-                signal.next_breakpoint(t - started_s).map(|x| x + started_s)
+                // In the signal's own time a breakpoint can lie after `t - started_s` and still
+                // round to `t` once shifted back: skip such slivers, or the plant would step by 0.
+                let mut local = t - started_s;
+                loop {
+                    let x = signal.next_breakpoint(local)?;
+                    if x + started_s > t {
+                        return Some(x + started_s);
+                    }
+                    local = x;
+                }
             }
         }
     }

@@ -458,30 +458,32 @@ impl Builder<'_> {
                 path.extend(table_index(&e).map(Step::Index));
                 return Err(err(&path, &label(field), table_message(&e)));
             }
-            let (channel, profile) = sh.actuator.command_profile();
             let profile_field = match &sh.actuator {
                 ActuatorSpec::OpenLoop { .. } => "profile",
                 ActuatorSpec::TorqueSensor(_) => "fill",
+                ActuatorSpec::Profiles(_) | ActuatorSpec::Strategy(_) => "profiles",
             };
             let actuator = |field: &'static str| {
                 let mut path = at("actuator").to_vec();
                 path.push(Step::Field(field));
                 path
             };
-            if channels.find(channel).is_none() {
-                return Err(err(
-                    &actuator("channel"),
-                    &label("actuator.channel"),
-                    unknown("channel", channel, channel_names()),
-                ));
+            for (channel, profile) in sh.actuator.command_profiles() {
+                if channels.find(channel).is_none() {
+                    return Err(err(
+                        &actuator("channel"),
+                        &label("actuator.channel"),
+                        unknown("channel", channel, channel_names()),
+                    ));
+                }
+                profile.validate().map_err(|m| {
+                    err(
+                        &actuator(profile_field),
+                        &label(&format!("actuator.{profile_field}")),
+                        m,
+                    )
+                })?;
             }
-            profile.validate().map_err(|m| {
-                err(
-                    &actuator(profile_field),
-                    &label(&format!("actuator.{profile_field}")),
-                    m,
-                )
-            })?;
             if let ActuatorSpec::TorqueSensor(spec) = &sh.actuator {
                 spec.validate()
                     .map_err(|m| err(&at("actuator"), &label("actuator"), m))?;

@@ -39,6 +39,22 @@ pub struct Scene {
     /// Which members and parts the vehicle-level trace columns read.
     #[serde(default)]
     pub sensors: SensorSpec,
+    /// Controllers that plugin crates register by name (e.g. a lock-up slip controller), each
+    /// with its own parameters; see [`crate::shift::strategy`].
+    #[serde(default)]
+    pub controllers: Vec<PluginSpec>,
+}
+
+/// A plugin's strategy or controller as a scene names it: the registered name and the plugin's own
+/// parameters, kept as raw RON text that the plugin decodes into its own types.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PluginSpec {
+    /// Name under which the plugin registered it.
+    pub name: String,
+    /// The plugin's parameters (any RON value; the plugin decodes and validates them).
+    #[serde(default)]
+    pub params: Option<Box<ron::value::RawValue>>,
 }
 
 /// Run length, control tick and integration accuracy.
@@ -421,10 +437,24 @@ pub struct ShiftSpec {
     pub off_going: String,
     /// Element that takes over.
     pub on_coming: String,
+    /// Up: commanded when the output speed rises to the schedule line; down: when it falls to it.
+    #[serde(default)]
+    pub direction: ShiftDirection,
     /// Output speed at which the shift is commanded, (throttle, rpm).
     pub schedule_rpm_vs_throttle: Vec<(f64, f64)>,
     /// How the on-coming element is applied.
     pub actuator: ActuatorSpec,
+}
+
+/// Which way a shift goes, and so which side of its schedule line commands it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ShiftDirection {
+    /// Commanded when the output speed reaches the line from below.
+    #[default]
+    Up,
+    /// Commanded when the output speed falls to the line (or the throttle raises the line above
+    /// it: a kick-down).
+    Down,
 }
 
 /// How a shift drives its clutches.
@@ -437,14 +467,24 @@ pub enum ActuatorSpec {
     /// Closed loop on the output-shaft torque sensor (thesis ch. 4.3): fill profile, then
     /// per-phase pressure PIDs against reference ramps and engine torque reduction.
     TorqueSensor(Box<crate::control::UpshiftControlSpec>),
+    /// Open loop on several channels at once, each following its profile (time since the
+    /// command): the off-going clutch's release and the on-coming clutch's apply of a
+    /// clutch-to-clutch shift, with their overlap.
+    Profiles(Vec<(String, Signal)>),
+    /// A shift strategy registered by a plugin crate under `name` (see
+    /// [`crate::shift::strategy`]); the core never names it.
+    Strategy(PluginSpec),
 }
 
 impl ActuatorSpec {
-    /// The channel the actuator drives and the profile it starts at the shift command.
-    pub fn command_profile(&self) -> (&str, &Signal) {
+    /// The channels the actuator drives and the profiles it starts at the shift command (none for
+    /// a plugin's strategy, which drives its channels itself).
+    pub fn command_profiles(&self) -> Vec<(&str, &Signal)> {
         match self {
-            ActuatorSpec::OpenLoop { channel, profile } => (channel, profile),
-            ActuatorSpec::TorqueSensor(spec) => (&spec.channel, &spec.fill),
+            ActuatorSpec::OpenLoop { channel, profile } => vec![(channel, profile)],
+            ActuatorSpec::TorqueSensor(spec) => vec![(&spec.channel, &spec.fill)],
+            ActuatorSpec::Profiles(p) => p.iter().map(|(c, s)| (c.as_str(), s)).collect(),
+            ActuatorSpec::Strategy(_) => Vec::new(),
         }
     }
 }

@@ -4,6 +4,8 @@
 pub mod actuator;
 pub mod phase;
 pub mod schedule;
+pub mod strategy;
 
 pub use phase::{Phase, ShiftState};
-pub use schedule::{ShiftCommand, ShiftPlan};
+pub use schedule::{ShiftCommand, ShiftDirection, ShiftPlan};
+pub use strategy::{Registry, Strategy, Target};

@@ -3,6 +3,7 @@
 
 use crate::math::Table1;
 use crate::plant::{ChannelId, Signal};
+pub use crate::scene::schema::ShiftDirection;
 use bevy_ecs::prelude::*;
 
 /// One shift the transmission can make; an entity per shift.
@@ -18,8 +19,13 @@ pub struct ShiftPlan {
     pub on_coming: usize,
     /// Output speed (rad/s) over throttle at which the shift is commanded.
     pub schedule: Table1,
-    /// Channel and profile of the open-loop actuator.
-    pub actuator: OpenLoopProfile,
+    /// Which side of the line commands the shift.
+    pub direction: ShiftDirection,
+    /// Channels and profiles the open-loop actuator starts at the command (empty when a plugin's
+    /// strategy drives the shift).
+    pub profiles: Vec<OpenLoopProfile>,
+    /// Name of the plugin strategy that drives the shift, if one does.
+    pub strategy: Option<String>,
 }
 
 /// Open-loop actuation: at the command the channel follows the profile (time since command).
@@ -43,6 +49,10 @@ pub struct ShiftCommand {
 impl ShiftPlan {
     /// True when the schedule calls for this shift at this throttle and output speed.
     pub fn due(&self, throttle: f64, output_speed: f64) -> bool {
-        output_speed >= self.schedule.eval(throttle)
+        let line = self.schedule.eval(throttle);
+        match self.direction {
+            ShiftDirection::Up => output_speed >= line,
+            ShiftDirection::Down => output_speed <= line,
+        }
     }
 }

@@ -7,4 +7,4 @@ pub mod systems;
 mod world;
 
 pub use resources::{Clock, EventLog, LoggedEvent, PartHandle, PartName, RunStatus, Sensors};
-pub use world::{RunResult, Simulation};
+pub use world::{RunResult, Simulation, TickSet};

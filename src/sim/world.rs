@@ -7,7 +7,7 @@ use crate::network::{EnergyBalance, Plant, SolverStats};
 use crate::output::Trace;
 use crate::scene::{BuiltScene, Scene, SceneError};
 use crate::shift::schedule::OpenLoopProfile;
-use crate::shift::{ShiftCommand, ShiftPlan, ShiftState};
+use crate::shift::{Registry, ShiftCommand, ShiftPlan, ShiftState, Target};
 use bevy_ecs::message::{MessageRegistry, message_update_system};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
@@ -67,8 +67,18 @@ pub struct RunResult {
 const RPM: f64 = std::f64::consts::PI / 30.0;
 
 impl Simulation {
-    /// Builds the world of a loaded scene.
+    /// Builds the world of a loaded scene that names no plugin strategy.
     pub fn new(scene: &Scene, built: BuiltScene) -> Result<Self, SceneError> {
+        Simulation::with_registry(scene, built, &Registry::new())
+    }
+
+    /// Builds the world of a loaded scene whose shifts and controllers may name the strategies
+    /// of `registry` (plugin crates; see [`crate::shift::strategy`]).
+    pub fn with_registry(
+        scene: &Scene,
+        built: BuiltScene,
+        registry: &Registry,
+    ) -> Result<Self, SceneError> {
         let mut world = World::new();
         MessageRegistry::register_message::<NetworkEvent>(&mut world);
         MessageRegistry::register_message::<ShiftCommand>(&mut world);
@@ -90,6 +100,7 @@ impl Simulation {
             message: msg,
         };
         let mut pending_controllers = Vec::new();
+        let mut shift_entities: Vec<(Entity, usize)> = Vec::new();
         if let Some(tx) = &scene.transmission {
             let output = net
                 .member(&tx.output)
@@ -119,7 +130,7 @@ impl Simulation {
                     })?;
                 }
             }
-            for s in &tx.shifts {
+            for (index, s) in tx.shifts.iter().enumerate() {
                 for gear in [&s.from, &s.to] {
                     if !tx.gears.iter().any(|g| &g.name == gear) {
                         return Err(err("transmission.shifts", format!("no gear `{gear}`")));
@@ -148,16 +159,26 @@ impl Simulation {
                         e.to_string(),
                     )
                 })?;
-                let (channel, profile) = s.actuator.command_profile();
-                let channel = built.channels.find(channel).ok_or_else(|| {
-                    err(
-                        "transmission.shifts.actuator.channel",
-                        format!("no channel `{channel}`"),
-                    )
-                })?;
-                profile
-                    .validate()
-                    .map_err(|m| err("transmission.shifts.actuator.profile", m))?;
+                let mut profiles = Vec::new();
+                for (channel, profile) in s.actuator.command_profiles() {
+                    let channel = built.channels.find(channel).ok_or_else(|| {
+                        err(
+                            "transmission.shifts.actuator.channel",
+                            format!("no channel `{channel}`"),
+                        )
+                    })?;
+                    profile
+                        .validate()
+                        .map_err(|m| err("transmission.shifts.actuator.profile", m))?;
+                    profiles.push(OpenLoopProfile {
+                        channel,
+                        profile: profile.clone(),
+                    });
+                }
+                let strategy = match &s.actuator {
+                    crate::scene::schema::ActuatorSpec::Strategy(p) => Some(p.name.clone()),
+                    _ => None,
+                };
                 let entity = world
                     .spawn(ShiftPlan {
                         from: s.from.clone(),
@@ -165,12 +186,12 @@ impl Simulation {
                         off_going: off,
                         on_coming: on,
                         schedule,
-                        actuator: OpenLoopProfile {
-                            channel,
-                            profile: profile.clone(),
-                        },
+                        direction: s.direction,
+                        profiles,
+                        strategy,
                     })
                     .id();
+                shift_entities.push((entity, index));
                 if let crate::scene::schema::ActuatorSpec::TorqueSensor(spec) = &s.actuator {
                     pending_controllers.push((entity, (**spec).clone(), on));
                 }
@@ -344,6 +365,53 @@ impl Simulation {
             systems::track_phases.in_set(TickSet::Phases),
             (systems::measure_quality, systems::record).in_set(TickSet::Record),
         ));
+        // Plugin strategies: attach each use, then add each used strategy's systems once.
+        let mut uses: Vec<(Target, &crate::scene::schema::PluginSpec, String)> = Vec::new();
+        if let Some(tx) = &scene.transmission {
+            for &(entity, index) in &shift_entities {
+                if let crate::scene::schema::ActuatorSpec::Strategy(p) = &tx.shifts[index].actuator
+                {
+                    uses.push((
+                        Target::Shift { entity, index },
+                        p,
+                        format!("transmission.shifts[{index}].actuator"),
+                    ));
+                }
+            }
+        }
+        for (index, p) in scene.controllers.iter().enumerate() {
+            uses.push((
+                Target::Controller { index },
+                p,
+                format!("controllers[{index}]"),
+            ));
+        }
+        let mut used: Vec<&'static str> = Vec::new();
+        for (target, spec, field) in uses {
+            let strategy = registry.get(&spec.name).ok_or_else(|| {
+                let known = registry.names();
+                err(
+                    &field,
+                    format!(
+                        "no strategy `{}` is registered here; registered: {} (plugin scenes run \
+                         with their plugin's runner)",
+                        spec.name,
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    ),
+                )
+            })?;
+            strategy
+                .attach(&mut world, scene, target, spec)
+                .map_err(|m| err(&field, m))?;
+            if !used.contains(&strategy.name()) {
+                used.push(strategy.name());
+                strategy.add_systems(&mut schedule);
+            }
+        }
         let mut sim = Simulation { world, schedule };
         // The first row: the state at t = 0.
         sim.world.resource_scope(|world, mut rec: Mut<Recorder>| {

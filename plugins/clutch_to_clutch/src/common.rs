@@ -1,0 +1,84 @@
+//! What both strategies read from the plant: wet-clutch constants and gear ratios.
+
+use shiftlab::network::Plant;
+use shiftlab::network::kinematics::gear_ratio;
+use shiftlab::plant::{ChannelId, FrictionLaw};
+use shiftlab::scene::Scene;
+
+/// A friction element the strategy drives or watches.
+#[derive(Debug, Clone, Copy)]
+pub struct Element {
+    /// Index among the plant's friction elements.
+    pub index: usize,
+    /// Its apply-pressure channel (none for a one-way clutch).
+    pub channel: Option<ChannelId>,
+    /// Static capacity per pressure above the kiss point, N·m/Pa (AR·μ_static, eq. 3.29).
+    pub capacity_per_pa: f64,
+    /// Kiss-point pressure, Pa.
+    pub kiss_pa: f64,
+}
+
+impl Element {
+    /// Looks the element up by name.
+    pub fn find(plant: &Plant, name: &str) -> Result<Element, String> {
+        let index = plant
+            .net
+            .friction(name)
+            .ok_or_else(|| format!("no friction element `{name}`"))?;
+        Ok(match &plant.net.frictions[index].law {
+            FrictionLaw::Wet {
+                area_radius_faces_m3,
+                mu_static,
+                kiss_pressure_pa,
+                pressure,
+                ..
+            } => Element {
+                index,
+                channel: Some(*pressure),
+                capacity_per_pa: area_radius_faces_m3 * mu_static,
+                kiss_pa: *kiss_pressure_pa,
+            },
+            FrictionLaw::OneWay => Element {
+                index,
+                channel: None,
+                capacity_per_pa: 0.0,
+                kiss_pa: 0.0,
+            },
+            FrictionLaw::Normalised { .. } => {
+                return Err(format!(
+                    "`{name}` is not a wet clutch (this strategy drives pressures)"
+                ));
+            }
+        })
+    }
+}
+
+/// The ratio ω_input / ω_output of gear `gear` of the scene's chart, computed by the network.
+pub fn chart_ratio(
+    plant: &Plant,
+    scene: &Scene,
+    gear: &str,
+    input: usize,
+    output: usize,
+) -> Result<f64, String> {
+    let tx = scene
+        .transmission
+        .as_ref()
+        .ok_or("the scene has no transmission")?;
+    let g = tx
+        .gears
+        .iter()
+        .find(|g| g.name == gear)
+        .ok_or_else(|| format!("no gear `{gear}`"))?;
+    let locked = g
+        .applied
+        .iter()
+        .map(|a| {
+            plant
+                .net
+                .friction(a)
+                .ok_or_else(|| format!("no element `{a}`"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    gear_ratio(&plant.net, &locked, input, output).map_err(|e| format!("gear `{gear}`: {e}"))
+}

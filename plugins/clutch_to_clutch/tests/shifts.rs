@@ -1,0 +1,111 @@
+//! The plugin's strategies on the 545RFE: every closed-loop upshift of the 75 % launch is free of
+//! flare and tie-up, power-on downshifts match speeds, and the energy balance closes over every
+//! shift. Thresholds (stated here, reported in the README):
+//! - flare: turbine at most 30 rpm above its old-gear speed (upshifts) or its new-gear speed
+//!   (downshifts);
+//! - tie-up: the off-going clutch never carries more than 20 N·m against its old-gear sign while
+//!   locked;
+//! - speed matching: the on-coming element engages with at most 50 rpm of slip;
+//! - energy: residual over each shift below 1e-4 of the source work over it.
+
+use shiftlab::shift::ShiftDirection;
+use shiftlab_clutch_to_clutch::quality::{self, ShiftQuality};
+use shiftlab_clutch_to_clutch::registry;
+use std::path::Path;
+
+const RPM: f64 = std::f64::consts::PI / 30.0;
+
+fn run(file: &str) -> Vec<ShiftQuality> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(file);
+    let (scene, built) = shiftlab::scene::load_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let (result, shifts) = quality::run(&scene, built, &registry()).expect("builds");
+    assert!(result.error.is_none(), "{file}: {:?}", result.error);
+    assert!(result.energy.relative_residual < 1e-4);
+    for q in &shifts {
+        assert!(q.completed, "{file}: {} did not complete", q.shift);
+        assert!(
+            q.energy_residual < 1e-4,
+            "{file}: {} energy residual {}",
+            q.shift,
+            q.energy_residual
+        );
+    }
+    shifts
+}
+
+#[test]
+fn closed_loop_upshifts_have_no_flare_and_no_tie_up() {
+    let shifts = run("jeep_wj_545rfe_closed_loop.ron");
+    let names: Vec<&str> = shifts.iter().map(|q| q.shift.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "first->second",
+            "second->third",
+            "third->fourth",
+            "fourth->fifth"
+        ]
+    );
+    for q in &shifts[1..] {
+        assert!(
+            q.flare_rad_s < 30.0 * RPM,
+            "{}: flare {} rad/s",
+            q.shift,
+            q.flare_rad_s
+        );
+        assert!(q.tieup_nm < 20.0, "{}: tie-up {} N·m", q.shift, q.tieup_nm);
+    }
+}
+
+#[test]
+fn the_core_rejects_the_plugin_scene_without_the_plugin() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join("jeep_wj_545rfe_closed_loop.ron");
+    let (scene, built) = shiftlab::scene::load_file(&path).expect("parses");
+    let err = shiftlab::sim::Simulation::new(&scene, built)
+        .err()
+        .expect("an unregistered strategy is an error");
+    assert!(err.to_string().contains("clutch_to_clutch"), "{err}");
+}
+
+fn downshift(file: &str, name: &str) -> ShiftQuality {
+    let shifts = run(file);
+    let q = shifts
+        .iter()
+        .find(|q| q.direction == ShiftDirection::Down)
+        .unwrap_or_else(|| panic!("{file}: no downshift"))
+        .clone();
+    assert_eq!(q.shift, name);
+    assert!(
+        q.flare_rad_s < 30.0 * RPM,
+        "{}: flare {} rpm",
+        q.shift,
+        q.flare_rad_s / RPM
+    );
+    let m = q.mismatch_rad_s.expect("the on-coming element engaged");
+    assert!(
+        m < 50.0 * RPM,
+        "{}: engaged with {} rpm of slip",
+        q.shift,
+        m / RPM
+    );
+    q
+}
+
+#[test]
+fn kick_down_4_2_through_second_prime_matches_speeds() {
+    downshift("jeep_wj_545rfe_kickdown_4_2.ron", "fourth->second_prime");
+}
+
+#[test]
+fn kick_down_3_2_matches_speeds() {
+    downshift("jeep_wj_545rfe_kickdown_3_2.ron", "third->second");
+}
+
+#[test]
+fn tip_in_2_1_hands_back_to_the_one_way_clutch() {
+    downshift("jeep_wj_545rfe_tipin_2_1.ron", "second->first");
+}

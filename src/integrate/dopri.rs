@@ -63,13 +63,19 @@ pub struct Dopri5 {
     n: usize,
     n_controlled: usize,
     tol: Tolerance,
-    /// Slope at the start of the step (k1); valid while `k1_valid`.
+    /// Slope at the start of the next step (k1); valid while `k1_valid`.
     k1: Vec<f64>,
+    /// Stages k2..k7 of the last attempted step. After [`Dopri5::accept`] the last one holds the
+    /// step's first slope (its final slope moved to `k1`, first same as last).
     k: [Vec<f64>; 6],
     tmp: Vec<f64>,
     /// State at the end of the last attempted step.
     pub y_new: Vec<f64>,
+    /// Dense-output coefficients of the last accepted step; the first is the step's start state,
+    /// the others are formed on the first interpolation in the step (most steps need none).
     dense: [Vec<f64>; 5],
+    /// True when `dense` is complete for the last accepted step.
+    dense_ready: bool,
     t0: f64,
     h: f64,
     k1_valid: bool,
@@ -88,6 +94,7 @@ impl Dopri5 {
             tmp: v(),
             y_new: v(),
             dense: [v(), v(), v(), v(), v()],
+            dense_ready: false,
             t0: 0.0,
             h: 0.0,
             k1_valid: false,
@@ -107,11 +114,12 @@ impl Dopri5 {
 
     /// The slope at the end of the last accepted step (first-same-as-last), for reuse.
     pub fn last_slope(&self) -> &[f64] {
-        &self.k[5]
+        &self.k1
     }
 
     /// Attempts one step of size `h` from `(t, y)`; the result is in `y_new`. On acceptance call
-    /// [`Dopri5::accept`] before the next step.
+    /// [`Dopri5::accept`] before the next step. The dense output of the step accepted before is
+    /// gone from here on.
     pub fn attempt<F: FnMut(f64, &[f64], &mut [f64])>(
         &mut self,
         f: &mut F,
@@ -120,6 +128,7 @@ impl Dopri5 {
         h: f64,
     ) -> StepOutcome {
         let n = self.n;
+        self.dense_ready = false;
         if !self.k1_valid {
             f(t, y, &mut self.k1);
             self.k1_valid = true;
@@ -196,24 +205,36 @@ impl Dopri5 {
         }
     }
 
-    /// Prepares the dense output of the step just attempted from `y` (its start state) and makes
-    /// its final slope the first slope of the next step.
+    /// Accepts the step just attempted from `y` (its start state): keeps what its dense output
+    /// needs and makes its final slope the first slope of the next step.
     pub fn accept(&mut self, y: &[f64]) {
+        self.dense[0].copy_from_slice(&y[..self.n]);
+        // k7 becomes the next k1; the step's own k1 waits in k7's place for the dense output.
+        std::mem::swap(&mut self.k1, &mut self.k[5]);
+        self.k1_valid = true;
+        self.dense_ready = false;
+    }
+
+    /// Forms the dense-output coefficients of the last accepted step (once per step).
+    fn prepare_dense(&mut self) {
+        if self.dense_ready {
+            return;
+        }
         let h = self.h;
         let n = self.n;
-        let [_, k3, k4, k5, k6, k7] = &self.k;
+        let [_, k3, k4, k5, k6, k1] = &self.k;
         let (k1, k3, k4, k5, k6, k7) = (
-            &self.k1[..n],
+            &k1[..n],
             &k3[..n],
             &k4[..n],
             &k5[..n],
             &k6[..n],
-            &k7[..n],
+            &self.k1[..n],
         );
-        let (y, y_new) = (&y[..n], &self.y_new[..n]);
+        let y_new = &self.y_new[..n];
         let [r1, r2, r3, r4, r5] = &mut self.dense;
-        let (r1, r2, r3, r4, r5) = (
-            &mut r1[..n],
+        let (y, r2, r3, r4, r5) = (
+            &r1[..n],
             &mut r2[..n],
             &mut r3[..n],
             &mut r4[..n],
@@ -222,19 +243,19 @@ impl Dopri5 {
         for i in 0..n {
             let dy = y_new[i] - y[i];
             let bspl = h * k1[i] - dy;
-            r1[i] = y[i];
             r2[i] = dy;
             r3[i] = bspl;
             r4[i] = dy - h * k7[i] - bspl;
             r5[i] =
                 h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
-        self.k1.copy_from_slice(&self.k[5]);
-        self.k1_valid = true;
+        self.dense_ready = true;
     }
 
-    /// The state at time `t` inside the last accepted step (4th-order dense output).
-    pub fn interpolate(&self, t: f64, out: &mut [f64]) {
+    /// The state at time `t` inside the last accepted step (4th-order dense output); valid until
+    /// the next attempt.
+    pub fn interpolate(&mut self, t: f64, out: &mut [f64]) {
+        self.prepare_dense();
         let theta = if self.h > 0.0 {
             (t - self.t0) / self.h
         } else {

@@ -4,10 +4,23 @@ use glam::DVec2;
 
 /// A piecewise-linear curve y(x) through breakpoints with strictly increasing x. Outside the
 /// breakpoints the end values are held (no extrapolation), as a TCU's lookup tables do.
+///
+/// Lookups run inside every right-hand-side evaluation, so the table keeps a small index over
+/// equal-width buckets of x: the bucket of x gives a first guess of the interval, which a step or
+/// two corrects. The result does not depend on the guess (the same interval is found as with a
+/// binary search), so the index only saves time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table1 {
     points: Vec<DVec2>,
+    /// For each bucket, the index of the first breakpoint right of the bucket's start, clamped to
+    /// `1..=last` (a guess of the interval for any x in the bucket).
+    bucket_start: Vec<u32>,
+    /// Buckets per unit of x (1 / bucket width).
+    buckets_per_x: f64,
 }
+
+/// Most buckets of a table's index.
+const MAX_BUCKETS: usize = 1024;
 
 /// Why a list of breakpoints is not a table.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,15 +69,44 @@ impl Table1 {
                 });
             }
         }
-        Ok(Table1 {
-            points: points.iter().map(|&(x, y)| DVec2::new(x, y)).collect(),
-        })
+        Ok(Self::from_points(
+            points.iter().map(|&(x, y)| DVec2::new(x, y)).collect(),
+        ))
     }
 
     /// A constant curve.
     pub fn constant(y: f64) -> Self {
+        Self::from_points(vec![DVec2::new(0.0, y)])
+    }
+
+    /// The table of checked breakpoints with its bucket index: about two buckets per smallest
+    /// breakpoint gap, so that a guess is rarely more than one interval off.
+    fn from_points(points: Vec<DVec2>) -> Self {
+        let last = points.len() - 1;
+        let (x0, x1) = (points[0].x, points[last].x);
+        let range = x1 - x0;
+        let min_gap = points
+            .windows(2)
+            .map(|w| w[1].x - w[0].x)
+            .fold(f64::INFINITY, f64::min);
+        // Checked breakpoints increase strictly, so range and gaps are positive past one point.
+        let (buckets, buckets_per_x) = if last == 0 {
+            (1, 0.0)
+        } else {
+            let b = ((2.0 * range / min_gap).ceil() as usize).clamp(1, MAX_BUCKETS);
+            (b, b as f64 / range)
+        };
+        let bucket_start = (0..buckets)
+            .map(|k| {
+                let edge = x0 + k as f64 / buckets_per_x.max(f64::MIN_POSITIVE);
+                let i = points.partition_point(|q| q.x <= edge);
+                i.clamp(1, last.max(1)) as u32
+            })
+            .collect();
         Table1 {
-            points: vec![DVec2::new(0.0, y)],
+            points,
+            bucket_start,
+            buckets_per_x,
         }
     }
 
@@ -73,14 +115,23 @@ impl Table1 {
     pub fn eval(&self, x: f64) -> f64 {
         let p = &self.points;
         let last = p.len() - 1;
-        if x <= p[0].x {
+        if x <= p[0].x || last == 0 {
             return p[0].y;
         }
         if x >= p[last].x {
             return p[last].y;
         }
-        // Tables here hold a few dozen points at most: a binary search on x.
-        let i = p.partition_point(|q| q.x <= x);
+        // First breakpoint right of x: the bucket's guess, corrected (p[0].x < x < p[last].x,
+        // so both walks stop inside the table; a NaN keeps the guess and gives NaN).
+        // (The product lies in [0, buckets]; a conversion to i64 is cheaper than one to usize.)
+        let k = ((x - p[0].x) * self.buckets_per_x) as i64 as usize;
+        let mut i = self.bucket_start[k.min(self.bucket_start.len() - 1)] as usize;
+        while p[i].x <= x {
+            i += 1;
+        }
+        while p[i - 1].x > x {
+            i -= 1;
+        }
         let (a, b) = (p[i - 1], p[i]);
         a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x)
     }
@@ -158,6 +209,30 @@ mod tests {
         assert_eq!(t.eval(2.0), 1.0);
         assert_eq!(t.eval(9.0), -1.0);
         assert_eq!(t.eval(1.0), 3.0);
+    }
+
+    #[test]
+    fn bucket_guess_finds_the_binary_search_interval() {
+        // Uneven gaps: the index must still give the exact interval of a binary search.
+        let pts: Vec<(f64, f64)> = [0.0, 0.1, 0.5, 0.52, 0.9, 0.92, 0.94, 1.0, 7.0]
+            .iter()
+            .map(|&x: &f64| (x, x * x - 3.0 * x))
+            .collect();
+        let t = Table1::new(&pts).unwrap();
+        for k in 0..=7000 {
+            let x = -0.5 + k as f64 * 1e-3;
+            let expected = if x <= 0.0 {
+                pts[0].1
+            } else if x >= 7.0 {
+                pts[8].1
+            } else {
+                let i = pts.partition_point(|q| q.0 <= x);
+                let (a, b) = (pts[i - 1], pts[i]);
+                a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+            };
+            assert_eq!(t.eval(x).to_bits(), expected.to_bits(), "x = {x}");
+        }
+        assert!(t.eval(f64::NAN).is_nan());
     }
 
     #[test]

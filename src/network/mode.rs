@@ -24,11 +24,11 @@ pub struct ModeMatrices {
     /// brake holds them directly. Meaningful for the base mode, where it flags couplings that
     /// contradict each other; in a lock mode a member may stand still behind a braked one.
     pub frozen: Vec<usize>,
-    /// P as sparse rows: `accel_rows[i]..accel_rows[i + 1]` index `accel_cols` / `accel_vals`.
-    /// Members of separate rigid blocks do not couple: those entries are round-off and dropped.
-    accel_rows: Vec<usize>,
-    accel_cols: Vec<usize>,
-    accel_vals: Vec<f64>,
+    /// P column by column (`accel_cols[j * n + i]` = P[i][j], 1/(kg·m²) or 1/kg). Members of
+    /// separate rigid blocks do not couple: those entries are round-off and stored as exact zeros.
+    /// Dense columns let `ω̇ = P·τ` run as vector operations over the rows while each row still
+    /// sums its terms in column order.
+    accel_cols: Vec<f64>,
     /// For each friction element: the row of Λ giving its constraint torque, if locked.
     lock_torque_rows: Vec<Option<Vec<f64>>>,
     /// M-orthogonal projector onto the mode's admissible speeds, row-major n × n.
@@ -100,15 +100,13 @@ impl ModeMatrices {
             v
         };
         let p_max = p.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-        let (mut accel_rows, mut accel_cols, mut accel_vals) = (vec![0], Vec::new(), Vec::new());
-        for i in 0..n {
-            for j in 0..n {
+        let mut accel_cols = vec![0.0; n * n];
+        for j in 0..n {
+            for i in 0..n {
                 if p[(i, j)].abs() > 1e-12 * p_max {
-                    accel_cols.push(j);
-                    accel_vals.push(p[(i, j)]);
+                    accel_cols[j * n + i] = p[(i, j)];
                 }
             }
-            accel_rows.push(accel_cols.len());
         }
         let lock_torque_rows = lock_row_of
             .iter()
@@ -120,9 +118,7 @@ impl ModeMatrices {
             dof: basis.ncols(),
             redundant: rank < rows.len(),
             frozen,
-            accel_rows,
             accel_cols,
-            accel_vals,
             lock_torque_rows,
             projector: to_vec(&projector),
         }
@@ -131,13 +127,15 @@ impl ModeMatrices {
     /// Accelerations `ω̇ = P·τ`.
     #[inline]
     pub fn accelerations(&self, tau: &[f64], out: &mut [f64]) {
-        for (i, o) in out.iter_mut().enumerate().take(self.n) {
-            let (a, b) = (self.accel_rows[i], self.accel_rows[i + 1]);
-            *o = self.accel_cols[a..b]
-                .iter()
-                .zip(&self.accel_vals[a..b])
-                .map(|(&j, v)| v * tau[j])
-                .sum();
+        let n = self.n;
+        let (out, tau) = (&mut out[..n], &tau[..n]);
+        // Each row sums from −0.0 in column order, as `Iterator::sum` over its terms would; the
+        // zeros of uncoupled members add nothing.
+        out.fill(-0.0);
+        for (column, &t) in self.accel_cols.chunks_exact(n).zip(tau) {
+            for (o, &p) in out.iter_mut().zip(column) {
+                *o += p * t;
+            }
         }
     }
 

@@ -158,6 +158,8 @@ struct Scratch {
     tau: Vec<f64>,
     tau_base: Vec<f64>,
     inputs: Vec<f64>,
+    /// Inputs of the last evaluation, kept while a tick checks whether they moved.
+    previous_inputs: Vec<f64>,
     accel: Vec<f64>,
     rhs_evals: u64,
 }
@@ -354,6 +356,7 @@ impl Plant {
             tau: vec![0.0; n],
             tau_base: vec![0.0; n],
             inputs: vec![0.0; channels.len()],
+            previous_inputs: vec![0.0; channels.len()],
             accel: vec![0.0; n],
             rhs_evals: 0,
         };
@@ -533,15 +536,28 @@ impl Plant {
     /// Lets every force element see the inputs at the start of a tick (dead-time buffers), after
     /// systems have set the held inputs for the tick; then re-checks the friction modes, since a
     /// held input may have jumped.
+    ///
+    /// The slope that the last step left at this time is kept when it is still the slope here:
+    /// no input differs from the one it was evaluated with and no force element reports that its
+    /// tick changed it ([`ForceElement::tick_changed_eval`](crate::plant::ForceElement)). The
+    /// network itself (members, couplings, friction laws) does not change during a run; its
+    /// modes are cached as well.
     pub fn begin_tick(&mut self) -> Vec<PlantEvent> {
         // Systems may have changed channels since the last evaluation.
-        self.fresh = false;
+        let previous = &mut self.scratch.previous_inputs;
+        previous.copy_from_slice(&self.scratch.inputs);
         for (i, c) in self.channels.iter().enumerate() {
             self.scratch.inputs[i] = c.source_value(self.t);
         }
         for &(c, k) in &self.layout.lagged {
             self.scratch.inputs[c] = self.y[k];
         }
+        let mut changed = self
+            .scratch
+            .inputs
+            .iter()
+            .zip(&self.scratch.previous_inputs)
+            .any(|(a, b)| a.to_bits() != b.to_bits());
         let n = self.layout.n_members;
         let ctx = EvalCtx {
             t: self.t,
@@ -550,6 +566,10 @@ impl Plant {
         };
         for f in self.net.forces.iter_mut() {
             f.on_tick(&ctx);
+            changed |= f.tick_changed_eval();
+        }
+        if changed {
+            self.fresh = false;
         }
         self.solver.invalidate();
         self.check_and_resolve()
@@ -714,6 +734,10 @@ impl Plant {
             events.extend(changed);
             self.h = outcome.next_h.min(h).max(1e-9);
             self.start_steps();
+        }
+        if self.t != t_end {
+            // The last evaluation belongs to a time a rounding error away.
+            self.fresh = false;
         }
         self.t = t_end;
         Ok(events)

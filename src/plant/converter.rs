@@ -63,6 +63,10 @@ impl ForceElement for TorqueConverter {
         &self.name
     }
 
+    fn tick_changed_eval(&self) -> bool {
+        false
+    }
+
     fn members(&self) -> Vec<usize> {
         vec![self.pump, self.turbine]
     }

@@ -56,6 +56,8 @@ pub struct Engine {
     pub idle: Option<IdleControl>,
     history: VecDeque<(f64, f64)>,
     delayed_throttle: f64,
+    /// Whether the last tick changed `delayed_throttle`.
+    delayed_changed: bool,
 }
 
 impl Engine {
@@ -91,6 +93,7 @@ impl Engine {
             idle,
             history: VecDeque::new(),
             delayed_throttle: initial_throttle,
+            delayed_changed: true,
         }
     }
 
@@ -189,10 +192,16 @@ impl ForceElement for Engine {
         while self.history.len() > 1 && self.history[1].0 <= due {
             self.history.pop_front();
         }
-        self.delayed_throttle = match self.history.front() {
+        let delayed = match self.history.front() {
             Some(&(t, v)) if t <= due => v,
             _ => self.initial_throttle,
         };
+        self.delayed_changed = delayed.to_bits() != self.delayed_throttle.to_bits();
+        self.delayed_throttle = delayed;
+    }
+
+    fn tick_changed_eval(&self) -> bool {
+        self.delayed_changed
     }
 
     fn output_names(&self) -> Vec<String> {

@@ -62,6 +62,15 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
     /// (dead-time buffers and tick-rate controllers inside a part live here).
     fn on_tick(&mut self, _ctx: &EvalCtx) {}
 
+    /// Whether the last [`on_tick`](ForceElement::on_tick) may have changed what `eval` gives
+    /// for the same time, state and inputs (a dead-time buffer that moved on). When no element
+    /// reports a change and no input moved, the plant keeps the slope of the last step at the
+    /// tick instead of evaluating it again. The default, `true`, is always safe; an element
+    /// without tick-rate internals returns `false`.
+    fn tick_changed_eval(&self) -> bool {
+        true
+    }
+
     /// Names of the quantities it reports to the trace, with units (`engine_torque_Nm`).
     fn output_names(&self) -> Vec<String> {
         Vec::new()

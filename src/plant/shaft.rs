@@ -40,6 +40,10 @@ impl ForceElement for ElasticShaft {
         &self.name
     }
 
+    fn tick_changed_eval(&self) -> bool {
+        false
+    }
+
     fn members(&self) -> Vec<usize> {
         vec![self.a, self.b]
     }

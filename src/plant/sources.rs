@@ -22,6 +22,10 @@ impl ForceElement for TorqueSource {
         &self.name
     }
 
+    fn tick_changed_eval(&self) -> bool {
+        false
+    }
+
     fn members(&self) -> Vec<usize> {
         std::iter::once(self.member).chain(self.reaction).collect()
     }
@@ -82,6 +86,10 @@ impl QuadraticLoad {
 impl ForceElement for QuadraticLoad {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn tick_changed_eval(&self) -> bool {
+        false
     }
 
     fn members(&self) -> Vec<usize> {

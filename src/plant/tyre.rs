@@ -51,6 +51,10 @@ impl ForceElement for Tyre {
         &self.name
     }
 
+    fn tick_changed_eval(&self) -> bool {
+        false
+    }
+
     fn members(&self) -> Vec<usize> {
         vec![self.wheel, self.body]
     }
@@ -148,6 +152,10 @@ impl RoadLoad {
 impl ForceElement for RoadLoad {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn tick_changed_eval(&self) -> bool {
+        false
     }
 
     fn members(&self) -> Vec<usize> {

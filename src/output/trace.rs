@@ -39,18 +39,30 @@ impl Trace {
         }
     }
 
+    /// Makes room for `rows` more rows, so that recording them allocates nothing.
+    pub fn reserve(&mut self, rows: usize) {
+        for column in &mut self.columns {
+            column.reserve(rows);
+        }
+        self.phase_of_row.reserve(rows);
+    }
+
     /// Appends one row. `values` must hold one value per column, `time_s` first.
     pub fn push_row(&mut self, values: &[f64], phase: &str) {
         debug_assert_eq!(values.len(), self.columns.len());
         for (column, v) in self.columns.iter_mut().zip(values) {
             column.push(*v);
         }
-        let index = match self.phase_names.iter().position(|p| p == phase) {
-            Some(i) => i,
-            None => {
-                self.phase_names.push(phase.to_string());
-                self.phase_names.len() - 1
-            }
+        // Most rows are in the phase of the row before.
+        let index = match self.phase_of_row.last() {
+            Some(&last) if self.phase_names[last as usize] == phase => last as usize,
+            _ => match self.phase_names.iter().position(|p| p == phase) {
+                Some(i) => i,
+                None => {
+                    self.phase_names.push(phase.to_string());
+                    self.phase_names.len() - 1
+                }
+            },
         };
         self.phase_of_row.push(index as u16);
     }

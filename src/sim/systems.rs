@@ -5,6 +5,24 @@ use crate::shift::phase::ActiveShift;
 use crate::shift::{ShiftCommand, ShiftPlan, ShiftState, actuator};
 use bevy_ecs::prelude::*;
 
+/// Turns over the buffers of the simulation's message types, once per tick: a message stays
+/// readable in the tick it is written in and the next. This is what bevy's
+/// `message_update_system` does for every registered type, without moving the registry out of the
+/// world and back each tick (the larger part of a tick's schedule cost). A plugin with message
+/// types of its own adds their turnover (or `message_update_system`) to the schedule.
+pub fn update_messages(
+    mut network: ResMut<Messages<NetworkEvent>>,
+    mut commands: ResMut<Messages<ShiftCommand>>,
+) {
+    // Buffers that are empty already stay as they are (and unchanged for change detection).
+    if !network.is_empty() {
+        network.update();
+    }
+    if !commands.is_empty() {
+        commands.update();
+    }
+}
+
 /// Reads the sensors at the start of the tick.
 pub fn read_sensors(
     plant: Res<PlantRes>,
@@ -67,11 +85,31 @@ pub fn open_loop_actuators(
     shifts: Query<&ShiftPlan>,
     mut plant: ResMut<PlantRes>,
 ) {
+    start_open_loop_profiles(&mut commands, &shifts, &mut plant);
+}
+
+fn start_open_loop_profiles(
+    commands: &mut MessageReader<ShiftCommand>,
+    shifts: &Query<&ShiftPlan>,
+    plant: &mut PlantRes,
+) {
     for c in commands.read() {
         if let Ok(plan) = shifts.get(c.shift) {
             actuator::start_open_loop(plan, &mut plant.0.channels, c.time_s);
         }
     }
+}
+
+/// All actuators of a tick in one system, in the order of [`open_loop_actuators`] then
+/// [`closed_loop_actuators`] (one system costs less schedule work per tick than two).
+pub fn actuators(
+    mut commands: MessageReader<ShiftCommand>,
+    shifts: Query<&ShiftPlan>,
+    controllers: Query<&UpshiftControl>,
+    mut plant: ResMut<PlantRes>,
+) {
+    start_open_loop_profiles(&mut commands, &shifts, &mut plant);
+    hold_controller_outputs(&controllers, &mut plant);
 }
 
 /// Closed-loop shift controllers: sample the torque sensor and compute the commands.
@@ -124,7 +162,11 @@ pub fn upshift_controllers(
 
 /// Closed-loop actuators: write the controllers' commands into their channels, held for the tick.
 pub fn closed_loop_actuators(controllers: Query<&UpshiftControl>, mut plant: ResMut<PlantRes>) {
-    for c in &controllers {
+    hold_controller_outputs(&controllers, &mut plant);
+}
+
+fn hold_controller_outputs(controllers: &Query<&UpshiftControl>, plant: &mut PlantRes) {
+    for c in controllers {
         let out = c.controller.outputs();
         let channels = &mut plant.0.channels;
         if let Some(p) = out.pressure_Pa {
@@ -187,15 +229,38 @@ pub fn measure_quality(
     mut meter: ResMut<crate::metrics::QualityMeter>,
     mut seen: Local<usize>,
 ) {
+    sample_quality(&mut plant, &rec, state.as_deref(), &mut meter, &mut seen);
+}
+
+fn sample_quality(
+    plant: &mut PlantRes,
+    rec: &Recorder,
+    state: Option<&ShiftState>,
+    meter: &mut crate::metrics::QualityMeter,
+    seen: &mut usize,
+) {
     let Some(v) = rec.vehicle else { return };
     let t = plant.0.time();
     let a = plant.0.probe().accelerations()[v];
-    let boundaries: Vec<f64> = match &state {
-        Some(s) => s.boundaries.iter().skip(*seen).map(|b| b.0).collect(),
-        None => Vec::new(),
-    };
+    let boundaries = state.map_or(&[][..], |s| {
+        &s.boundaries[(*seen).min(s.boundaries.len())..]
+    });
     *seen += boundaries.len();
-    meter.sample(t, a, boundaries.into_iter());
+    meter.sample(t, a, boundaries.iter().map(|b| b.0));
+}
+
+/// The recorders of a tick in one system: [`measure_quality`], then [`record`].
+pub fn measure_and_record(
+    clock: Res<Clock>,
+    mut plant: ResMut<PlantRes>,
+    mut rec: ResMut<Recorder>,
+    state: Option<Res<ShiftState>>,
+    columns: Res<ControlColumns>,
+    mut meter: ResMut<crate::metrics::QualityMeter>,
+    mut seen: Local<usize>,
+) {
+    sample_quality(&mut plant, &rec, state.as_deref(), &mut meter, &mut seen);
+    record_tick(&clock, &mut plant, &mut rec, state.as_deref(), &columns);
 }
 
 /// Records a trace row every `every` ticks.
@@ -206,14 +271,21 @@ pub fn record(
     state: Option<Res<ShiftState>>,
     columns: Res<ControlColumns>,
 ) {
+    record_tick(&clock, &mut plant, &mut rec, state.as_deref(), &columns);
+}
+
+fn record_tick(
+    clock: &Clock,
+    plant: &mut PlantRes,
+    rec: &mut Recorder,
+    state: Option<&ShiftState>,
+    columns: &ControlColumns,
+) {
     if !clock.tick.is_multiple_of(rec.every) {
         return;
     }
-    let phase = state
-        .as_ref()
-        .map_or("none", |s| s.phase.name())
-        .to_string();
-    record_row(&mut plant.0, &mut rec, &phase, &columns.values);
+    let phase = state.map_or("none", |s| s.phase.name());
+    record_row(&mut plant.0, rec, phase, &columns.values);
 }
 
 /// Appends the row of the plant's current state to the recorder.

@@ -8,7 +8,7 @@ use crate::output::Trace;
 use crate::scene::{BuiltScene, Scene, SceneError};
 use crate::shift::schedule::OpenLoopProfile;
 use crate::shift::{ShiftCommand, ShiftPlan, ShiftState};
-use bevy_ecs::message::{MessageRegistry, message_update_system};
+use bevy_ecs::message::MessageRegistry;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
 
@@ -331,18 +331,16 @@ impl Simulation {
                 .chain(),
         );
         schedule.add_systems((
-            message_update_system.in_set(TickSet::Messages),
+            systems::update_messages.in_set(TickSet::Messages),
             systems::read_sensors.in_set(TickSet::Sensors),
             systems::shift_schedule
                 .run_if(resource_exists::<ShiftState>)
                 .in_set(TickSet::ShiftLogic),
             systems::upshift_controllers.in_set(TickSet::Control),
-            (systems::open_loop_actuators, systems::closed_loop_actuators)
-                .chain()
-                .in_set(TickSet::Actuators),
+            systems::actuators.in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),
             systems::track_phases.in_set(TickSet::Phases),
-            (systems::measure_quality, systems::record).in_set(TickSet::Record),
+            systems::measure_and_record.in_set(TickSet::Record),
         ));
         let mut sim = Simulation { world, schedule };
         // The first row: the state at t = 0.
@@ -385,6 +383,12 @@ impl Simulation {
     /// Runs to the end of the scene (or until the plant fails) and hands back the results.
     pub fn run(mut self) -> RunResult {
         let total = self.world.resource::<Clock>().total_ticks();
+        {
+            // Room for all rows at once (none without a trace).
+            let mut rec = self.world.resource_mut::<Recorder>();
+            let rows = total / rec.every.max(1);
+            rec.trace.reserve(rows as usize);
+        }
         for _ in 0..total {
             self.tick();
             if self.world.resource::<RunStatus>().error.is_some() {

@@ -1065,6 +1065,35 @@ impl Probe<'_> {
         }
     }
 
+    /// Output `index` of those named by [`Plant::output_names`] (what [`Probe::outputs`] writes
+    /// at that index), computing only the part that reports it; `out` is scratch space.
+    pub fn output(&self, index: usize, scratch: &mut Vec<f64>) -> f64 {
+        let p = self.plant;
+        let n = p.layout.n_members;
+        let mut first = 0;
+        for (i, f) in p.net.forces.iter().enumerate() {
+            let k = p.layout.output_counts[i];
+            if index < first + k {
+                scratch.clear();
+                scratch.resize(k, 0.0);
+                let ctx = EvalCtx {
+                    t: p.t,
+                    omega: &p.y[..n],
+                    inputs: &p.scratch.inputs,
+                };
+                f.observe(&ctx, &p.y[p.layout.force_states[i].clone()], scratch);
+                return scratch[index - first];
+            }
+            first += k;
+        }
+        let (element, slip) = ((index - first) / 2, (index - first) % 2 == 1);
+        if slip {
+            p.net.frictions[element].slip(p.speeds())
+        } else {
+            self.friction_torque(element)
+        }
+    }
+
     /// Writes the outputs named by [`Plant::output_names`].
     pub fn outputs(&self, out: &mut Vec<f64>) {
         let p = self.plant;

@@ -127,8 +127,6 @@ pub fn upshift_controllers(
         return;
     }
     let t = clock.now();
-    outputs.clear();
-    plant.0.probe().outputs(&mut outputs);
     for (entity, mut c) in &mut controllers {
         let stage = match state
             .as_ref()
@@ -142,11 +140,12 @@ pub fn upshift_controllers(
             },
             _ => ShiftStage::Locked,
         };
+        let torque = plant.0.probe().output(c.sensor_output, &mut outputs);
         let p = &plant.0;
         let inputs = ControlInputs {
             t_s: t,
             stage,
-            torque_Nm: outputs[c.sensor_output],
+            torque_Nm: torque,
             slip_rad_s: p.net.frictions[c.on_coming].slip(p.speeds()),
             pressure_now_Pa: p.channels.get(c.pressure).source_value(t),
         };

@@ -336,7 +336,9 @@ impl Simulation {
             systems::shift_schedule
                 .run_if(resource_exists::<ShiftState>)
                 .in_set(TickSet::ShiftLogic),
-            systems::upshift_controllers.in_set(TickSet::Control),
+            systems::upshift_controllers
+                .run_if(any_with_component::<UpshiftControl>)
+                .in_set(TickSet::Control),
             systems::actuators.in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),
             systems::track_phases.in_set(TickSet::Phases),

@@ -1,0 +1,30 @@
+//! `Probe::output` gives each output exactly as `Probe::outputs` writes it.
+
+use shiftlab::sim::Simulation;
+use shiftlab::sim::resources::PlantRes;
+
+#[test]
+fn single_outputs_match_the_full_list() {
+    let source = include_str!("../scenes/jeep_wj_45rfe_1_2_closed_loop.ron");
+    let (scene, built) = shiftlab::scene::load_str("closed_loop.ron", source).expect("scene loads");
+    let mut sim = Simulation::new(&scene, built).expect("world builds");
+    // Into the shift, where the clutch slips and the controller runs.
+    for tick in 0..2700 {
+        sim.tick();
+        if tick % 300 != 299 {
+            continue;
+        }
+        let mut plant = sim.world.resource_mut::<PlantRes>();
+        let probe = plant.0.probe();
+        let mut all = Vec::new();
+        probe.outputs(&mut all);
+        let mut scratch = Vec::new();
+        for (k, v) in all.iter().enumerate() {
+            assert_eq!(
+                probe.output(k, &mut scratch).to_bits(),
+                v.to_bits(),
+                "output {k}"
+            );
+        }
+    }
+}

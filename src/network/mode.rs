@@ -24,11 +24,10 @@ pub struct ModeMatrices {
     /// brake holds them directly. Meaningful for the base mode, where it flags couplings that
     /// contradict each other; in a lock mode a member may stand still behind a braked one.
     pub frozen: Vec<usize>,
-    /// P column by column (`accel_cols[j * n + i]` = P[i][j], 1/(kg·m²) or 1/kg). Members of
-    /// separate rigid blocks do not couple: those entries are round-off and stored as exact zeros.
-    /// Dense columns let `ω̇ = P·τ` run as vector operations over the rows while each row still
-    /// sums its terms in column order.
-    accel_cols: Vec<f64>,
+    /// The nonzero entries of P as (row, column, value), row by row and column by column within a
+    /// row (value in 1/(kg·m²) or 1/kg). Members of separate rigid blocks do not couple: those
+    /// entries are round-off and dropped.
+    accel_entries: Vec<(u32, u32, f64)>,
     /// For each friction element: the row of Λ giving its constraint torque, if locked.
     lock_torque_rows: Vec<Option<Vec<f64>>>,
     /// M-orthogonal projector onto the mode's admissible speeds, row-major n × n.
@@ -100,11 +99,12 @@ impl ModeMatrices {
             v
         };
         let p_max = p.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-        let mut accel_cols = vec![0.0; n * n];
-        for j in 0..n {
-            for i in 0..n {
+        let mut accel_entries = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
                 if p[(i, j)].abs() > 1e-12 * p_max {
-                    accel_cols[j * n + i] = p[(i, j)];
+                    let index = |k: usize| u32::try_from(k).expect("fewer than 2³² members");
+                    accel_entries.push((index(i), index(j), p[(i, j)]));
                 }
             }
         }
@@ -118,7 +118,7 @@ impl ModeMatrices {
             dof: basis.ncols(),
             redundant: rank < rows.len(),
             frozen,
-            accel_cols,
+            accel_entries,
             lock_torque_rows,
             projector: to_vec(&projector),
         }
@@ -129,13 +129,10 @@ impl ModeMatrices {
     pub fn accelerations(&self, tau: &[f64], out: &mut [f64]) {
         let n = self.n;
         let (out, tau) = (&mut out[..n], &tau[..n]);
-        // Each row sums from −0.0 in column order, as `Iterator::sum` over its terms would; the
-        // zeros of uncoupled members add nothing.
+        // Each row sums from −0.0 in column order, as `Iterator::sum` over its terms would.
         out.fill(-0.0);
-        for (column, &t) in self.accel_cols.chunks_exact(n).zip(tau) {
-            for (o, &p) in out.iter_mut().zip(column) {
-                *o += p * t;
-            }
+        for &(i, j, p) in &self.accel_entries {
+            out[i as usize] += p * tau[j as usize];
         }
     }
 

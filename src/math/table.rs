@@ -1,15 +1,17 @@
 //! Lookup tables: piecewise-linear curves and families of curves over a second input.
 
 use glam::DVec2;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// A piecewise-linear curve y(x) through breakpoints with strictly increasing x. Outside the
 /// breakpoints the end values are held (no extrapolation), as a TCU's lookup tables do.
 ///
-/// Lookups run inside every right-hand-side evaluation, so the table keeps a small index over
-/// equal-width buckets of x: the bucket of x gives a first guess of the interval, which a step or
-/// two corrects. The result does not depend on the guess (the same interval is found as with a
-/// binary search), so the index only saves time.
-#[derive(Debug, Clone, PartialEq)]
+/// Lookups run inside every right-hand-side evaluation, so the table remembers the interval of
+/// its last lookup (successive lookups mostly fall into it again) and keeps a small index over
+/// equal-width buckets of x for the others: the bucket of x gives a first guess of the interval,
+/// which a step or two corrects. The result does not depend on either guess (the same interval is
+/// found as with a binary search), so both only save time.
+#[derive(Debug)]
 pub struct Table1 {
     points: Vec<DVec2>,
     /// For each bucket, the index of the first breakpoint right of the bucket's start, clamped to
@@ -17,6 +19,27 @@ pub struct Table1 {
     bucket_start: Vec<u32>,
     /// Buckets per unit of x (1 / bucket width).
     buckets_per_x: f64,
+    /// Right breakpoint of the last interval a lookup fell into, in `1..=last` (a relaxed atomic,
+    /// so that a table stays shareable between threads; any value is only a guess).
+    last_interval: AtomicU32,
+}
+
+impl Clone for Table1 {
+    fn clone(&self) -> Self {
+        Table1 {
+            points: self.points.clone(),
+            bucket_start: self.bucket_start.clone(),
+            buckets_per_x: self.buckets_per_x,
+            last_interval: AtomicU32::new(self.last_interval.load(Ordering::Relaxed)),
+        }
+    }
+}
+
+impl PartialEq for Table1 {
+    /// Tables are equal when their breakpoints are (the rest is derived from them).
+    fn eq(&self, other: &Self) -> bool {
+        self.points == other.points
+    }
 }
 
 /// Most buckets of a table's index.
@@ -96,17 +119,19 @@ impl Table1 {
             let b = ((2.0 * range / min_gap).ceil() as usize).clamp(1, MAX_BUCKETS);
             (b, b as f64 / range)
         };
-        let bucket_start = (0..buckets)
+        let bucket_start: Vec<u32> = (0..buckets)
             .map(|k| {
                 let edge = x0 + k as f64 / buckets_per_x.max(f64::MIN_POSITIVE);
                 let i = points.partition_point(|q| q.x <= edge);
                 i.clamp(1, last.max(1)) as u32
             })
             .collect();
+        let last_interval = AtomicU32::new(bucket_start[0]);
         Table1 {
             points,
             bucket_start,
             buckets_per_x,
+            last_interval,
         }
     }
 
@@ -121,9 +146,22 @@ impl Table1 {
         if x >= p[last].x {
             return p[last].y;
         }
-        // First breakpoint right of x: the bucket's guess, corrected (p[0].x < x < p[last].x,
-        // so both walks stop inside the table; a NaN keeps the guess and gives NaN).
-        // (The product lies in [0, buckets]; a conversion to i64 is cheaper than one to usize.)
+        // The first breakpoint right of x: the last lookup's, if x is still in its interval (a
+        // NaN stays there and gives NaN).
+        let mut i = self.last_interval.load(Ordering::Relaxed) as usize;
+        if p[i - 1].x > x || x >= p[i].x {
+            i = self.search(x);
+            self.last_interval.store(i as u32, Ordering::Relaxed);
+        }
+        let (a, b) = (p[i - 1], p[i]);
+        a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x)
+    }
+
+    /// The first breakpoint right of `x`, for `p[0].x < x < p[last].x`: the bucket's guess,
+    /// corrected (both walks stop inside the table; a NaN keeps the guess).
+    fn search(&self, x: f64) -> usize {
+        let p = &self.points;
+        // The product lies in [0, buckets]; a conversion to i64 is cheaper than one to usize.
         let k = ((x - p[0].x) * self.buckets_per_x) as i64 as usize;
         let mut i = self.bucket_start[k.min(self.bucket_start.len() - 1)] as usize;
         while p[i].x <= x {
@@ -132,8 +170,7 @@ impl Table1 {
         while p[i - 1].x > x {
             i -= 1;
         }
-        let (a, b) = (p[i - 1], p[i]);
-        a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x)
+        i
     }
 
     /// The breakpoints as `(x, y)` pairs.
@@ -219,7 +256,8 @@ mod tests {
             .map(|&x: &f64| (x, x * x - 3.0 * x))
             .collect();
         let t = Table1::new(&pts).unwrap();
-        for k in 0..=7000 {
+        // In order (the last interval mostly holds) and scattered (it mostly does not).
+        for k in (0..=7000).chain((0..=7000).map(|k| (k * 7919) % 7001)) {
             let x = -0.5 + k as f64 * 1e-3;
             let expected = if x <= 0.0 {
                 pts[0].1

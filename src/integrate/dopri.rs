@@ -173,12 +173,19 @@ impl Dopri5 {
                 y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
         f(t + h, y_new, k7);
-        let mut sum = 0.0;
-        for i in 0..self.n_controlled {
+        // Squared scaled errors first (a loop the compiler vectorises), then their sum in order.
+        let nc = self.n_controlled;
+        let (atol, rtol) = (self.tol.atol, self.tol.rtol);
+        let squares = &mut tmp[..nc];
+        for i in 0..nc {
             let e =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let scale = self.tol.atol + self.tol.rtol * y[i].abs().max(y_new[i].abs());
-            sum += (e / scale) * (e / scale);
+            let scale = atol + rtol * y[i].abs().max(y_new[i].abs());
+            squares[i] = (e / scale) * (e / scale);
+        }
+        let mut sum = 0.0;
+        for &q in squares.iter() {
+            sum += q;
         }
         let error = if self.n_controlled > 0 {
             (sum / self.n_controlled as f64).sqrt()

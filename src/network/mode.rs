@@ -24,11 +24,10 @@ pub struct ModeMatrices {
     /// brake holds them directly. Meaningful for the base mode, where it flags couplings that
     /// contradict each other; in a lock mode a member may stand still behind a braked one.
     pub frozen: Vec<usize>,
-    /// P as sparse rows: `accel_rows[i]..accel_rows[i + 1]` index `accel_cols` / `accel_vals`.
-    /// Members of separate rigid blocks do not couple: those entries are round-off and dropped.
-    accel_rows: Vec<usize>,
-    accel_cols: Vec<usize>,
-    accel_vals: Vec<f64>,
+    /// The nonzero entries of P as (row, column, value), row by row and column by column within a
+    /// row (value in 1/(kg·m²) or 1/kg). Members of separate rigid blocks do not couple: those
+    /// entries are round-off and dropped.
+    accel_entries: Vec<(u32, u32, f64)>,
     /// For each friction element: the row of Λ giving its constraint torque, if locked.
     lock_torque_rows: Vec<Option<Vec<f64>>>,
     /// M-orthogonal projector onto the mode's admissible speeds, row-major n × n.
@@ -100,15 +99,14 @@ impl ModeMatrices {
             v
         };
         let p_max = p.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-        let (mut accel_rows, mut accel_cols, mut accel_vals) = (vec![0], Vec::new(), Vec::new());
+        let mut accel_entries = Vec::new();
         for i in 0..n {
             for j in 0..n {
                 if p[(i, j)].abs() > 1e-12 * p_max {
-                    accel_cols.push(j);
-                    accel_vals.push(p[(i, j)]);
+                    let index = |k: usize| u32::try_from(k).expect("fewer than 2³² members");
+                    accel_entries.push((index(i), index(j), p[(i, j)]));
                 }
             }
-            accel_rows.push(accel_cols.len());
         }
         let lock_torque_rows = lock_row_of
             .iter()
@@ -120,9 +118,7 @@ impl ModeMatrices {
             dof: basis.ncols(),
             redundant: rank < rows.len(),
             frozen,
-            accel_rows,
-            accel_cols,
-            accel_vals,
+            accel_entries,
             lock_torque_rows,
             projector: to_vec(&projector),
         }
@@ -131,13 +127,12 @@ impl ModeMatrices {
     /// Accelerations `ω̇ = P·τ`.
     #[inline]
     pub fn accelerations(&self, tau: &[f64], out: &mut [f64]) {
-        for (i, o) in out.iter_mut().enumerate().take(self.n) {
-            let (a, b) = (self.accel_rows[i], self.accel_rows[i + 1]);
-            *o = self.accel_cols[a..b]
-                .iter()
-                .zip(&self.accel_vals[a..b])
-                .map(|(&j, v)| v * tau[j])
-                .sum();
+        let n = self.n;
+        let (out, tau) = (&mut out[..n], &tau[..n]);
+        // Each row sums from −0.0 in column order, as `Iterator::sum` over its terms would.
+        out.fill(-0.0);
+        for &(i, j, p) in &self.accel_entries {
+            out[i as usize] += p * tau[j as usize];
         }
     }
 

@@ -158,6 +158,8 @@ struct Scratch {
     tau: Vec<f64>,
     tau_base: Vec<f64>,
     inputs: Vec<f64>,
+    /// Inputs of the last evaluation, kept while a tick checks whether they moved.
+    previous_inputs: Vec<f64>,
     accel: Vec<f64>,
     rhs_evals: u64,
 }
@@ -354,6 +356,7 @@ impl Plant {
             tau: vec![0.0; n],
             tau_base: vec![0.0; n],
             inputs: vec![0.0; channels.len()],
+            previous_inputs: vec![0.0; channels.len()],
             accel: vec![0.0; n],
             rhs_evals: 0,
         };
@@ -533,15 +536,28 @@ impl Plant {
     /// Lets every force element see the inputs at the start of a tick (dead-time buffers), after
     /// systems have set the held inputs for the tick; then re-checks the friction modes, since a
     /// held input may have jumped.
+    ///
+    /// The slope that the last step left at this time is kept when it is still the slope here:
+    /// no input differs from the one it was evaluated with and no force element reports that its
+    /// tick changed it ([`ForceElement::tick_changed_eval`](crate::plant::ForceElement)). The
+    /// network itself (members, couplings, friction laws) does not change during a run; its
+    /// modes are cached as well.
     pub fn begin_tick(&mut self) -> Vec<PlantEvent> {
         // Systems may have changed channels since the last evaluation.
-        self.fresh = false;
+        let previous = &mut self.scratch.previous_inputs;
+        previous.copy_from_slice(&self.scratch.inputs);
         for (i, c) in self.channels.iter().enumerate() {
             self.scratch.inputs[i] = c.source_value(self.t);
         }
         for &(c, k) in &self.layout.lagged {
             self.scratch.inputs[c] = self.y[k];
         }
+        let mut changed = self
+            .scratch
+            .inputs
+            .iter()
+            .zip(&self.scratch.previous_inputs)
+            .any(|(a, b)| a.to_bits() != b.to_bits());
         let n = self.layout.n_members;
         let ctx = EvalCtx {
             t: self.t,
@@ -550,6 +566,10 @@ impl Plant {
         };
         for f in self.net.forces.iter_mut() {
             f.on_tick(&ctx);
+            changed |= f.tick_changed_eval();
+        }
+        if changed {
+            self.fresh = false;
         }
         self.solver.invalidate();
         self.check_and_resolve()
@@ -723,6 +743,10 @@ impl Plant {
             events.extend(changed);
             self.h = outcome.next_h.min(h).max(1e-9);
             self.start_steps();
+        }
+        if self.t != t_end {
+            // The last evaluation belongs to a time a rounding error away.
+            self.fresh = false;
         }
         self.t = t_end;
         Ok(events)
@@ -1047,6 +1071,35 @@ impl Probe<'_> {
                     .kinetic_torque(f.slip(p.speeds()).abs(), &p.scratch.inputs)
             }
             FrictionMode::Free => 0.0,
+        }
+    }
+
+    /// Output `index` of those named by [`Plant::output_names`] (what [`Probe::outputs`] writes
+    /// at that index), computing only the part that reports it; `out` is scratch space.
+    pub fn output(&self, index: usize, scratch: &mut Vec<f64>) -> f64 {
+        let p = self.plant;
+        let n = p.layout.n_members;
+        let mut first = 0;
+        for (i, f) in p.net.forces.iter().enumerate() {
+            let k = p.layout.output_counts[i];
+            if index < first + k {
+                scratch.clear();
+                scratch.resize(k, 0.0);
+                let ctx = EvalCtx {
+                    t: p.t,
+                    omega: &p.y[..n],
+                    inputs: &p.scratch.inputs,
+                };
+                f.observe(&ctx, &p.y[p.layout.force_states[i].clone()], scratch);
+                return scratch[index - first];
+            }
+            first += k;
+        }
+        let (element, slip) = ((index - first) / 2, (index - first) % 2 == 1);
+        if slip {
+            p.net.frictions[element].slip(p.speeds())
+        } else {
+            self.friction_torque(element)
         }
     }
 

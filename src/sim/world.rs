@@ -8,7 +8,7 @@ use crate::output::Trace;
 use crate::scene::{BuiltScene, Scene, SceneError};
 use crate::shift::schedule::OpenLoopProfile;
 use crate::shift::{Registry, ShiftCommand, ShiftPlan, ShiftState, Target};
-use bevy_ecs::message::{MessageRegistry, message_update_system};
+use bevy_ecs::message::MessageRegistry;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
 
@@ -352,18 +352,18 @@ impl Simulation {
                 .chain(),
         );
         schedule.add_systems((
-            message_update_system.in_set(TickSet::Messages),
+            systems::update_messages.in_set(TickSet::Messages),
             systems::read_sensors.in_set(TickSet::Sensors),
             systems::shift_schedule
                 .run_if(resource_exists::<ShiftState>)
                 .in_set(TickSet::ShiftLogic),
-            systems::upshift_controllers.in_set(TickSet::Control),
-            (systems::open_loop_actuators, systems::closed_loop_actuators)
-                .chain()
-                .in_set(TickSet::Actuators),
+            systems::upshift_controllers
+                .run_if(any_with_component::<UpshiftControl>)
+                .in_set(TickSet::Control),
+            systems::actuators.in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),
             systems::track_phases.in_set(TickSet::Phases),
-            (systems::measure_quality, systems::record).in_set(TickSet::Record),
+            systems::measure_and_record.in_set(TickSet::Record),
         ));
         // Plugin strategies: attach each use, then add each used strategy's systems once.
         let mut uses: Vec<(Target, &crate::scene::schema::PluginSpec, String)> = Vec::new();
@@ -453,6 +453,12 @@ impl Simulation {
     /// Runs to the end of the scene (or until the plant fails) and hands back the results.
     pub fn run(mut self) -> RunResult {
         let total = self.world.resource::<Clock>().total_ticks();
+        {
+            // Room for all rows at once (none without a trace).
+            let mut rec = self.world.resource_mut::<Recorder>();
+            let rows = total / rec.every.max(1);
+            rec.trace.reserve(rows as usize);
+        }
         for _ in 0..total {
             self.tick();
             if self.world.resource::<RunStatus>().error.is_some() {

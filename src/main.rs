@@ -281,6 +281,10 @@ fn sweep(
 /// What a sweep folder gets besides results.csv: the best case per load case and the gain table
 /// (with an objective), and the plots.
 fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots: bool) {
+    if !plots && spec.objective.is_none() {
+        // Nothing to do that needs the rows in memory: results.csv is already written.
+        return;
+    }
     let rows = shiftlab::batch::results::read_journal(&shiftlab::batch::runner::journal_path(dir));
     if let Some(objective) = &spec.objective {
         let best = shiftlab::batch::best_per_load_case(spec, objective, &rows);

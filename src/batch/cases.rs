@@ -52,35 +52,72 @@ fn rng(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
 /// The parameter values of case `id`: its load case's values (in `load_cases` order), then the
 /// sampled parameters' values. Every load case gets the same sampled candidates.
 pub fn case_values(spec: &SweepSpec, id: usize) -> Vec<f64> {
-    let inner = sampled_count(spec);
-    let mut values = grid_values(&spec.load_cases, id / inner);
-    values.extend(sampled_values(spec, id % inner));
-    values
+    Sampler::new(spec).values(id)
 }
 
-fn sampled_values(spec: &SweepSpec, id: usize) -> Vec<f64> {
-    match spec.sampling {
-        Sampling::Grid => grid_values(&spec.parameters, id),
-        Sampling::Random { seed, .. } => spec
-            .parameters
-            .iter()
-            .enumerate()
-            .map(|(d, p)| {
-                p.values
-                    .at_fraction(rng(seed, d as u64, id as u64).random::<f64>())
-            })
-            .collect(),
-        Sampling::LatinHypercube { count, seed } => spec
-            .parameters
-            .iter()
-            .enumerate()
-            .map(|(d, p)| {
-                let stratum = permutation(count, seed, d as u64)[id];
-                let jitter: f64 = rng(seed, 1000 + d as u64, id as u64).random();
-                p.values
-                    .at_fraction((stratum as f64 + jitter) / count as f64)
-            })
-            .collect(),
+/// [`case_values`] for many ids: the Latin hypercube's permutations are drawn once, not per case
+/// (drawing them is O(count), which made a 10 000-case sweep quadratic). The values are the same.
+#[derive(Debug, Clone)]
+pub struct Sampler<'s> {
+    spec: &'s SweepSpec,
+    inner: usize,
+    /// Per sampled parameter, the stratum of each case (Latin hypercube only).
+    strata: Vec<Vec<u32>>,
+}
+
+impl<'s> Sampler<'s> {
+    /// The sampler of `spec`.
+    pub fn new(spec: &'s SweepSpec) -> Self {
+        let strata = match spec.sampling {
+            Sampling::LatinHypercube { count, seed } => (0..spec.parameters.len())
+                .map(|d| {
+                    permutation(count, seed, d as u64)
+                        .into_iter()
+                        .map(|k| k as u32)
+                        .collect()
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        Sampler {
+            spec,
+            inner: sampled_count(spec),
+            strata,
+        }
+    }
+
+    /// The parameter values of case `id`.
+    pub fn values(&self, id: usize) -> Vec<f64> {
+        let mut values = grid_values(&self.spec.load_cases, id / self.inner);
+        values.extend(self.sampled_values(id % self.inner));
+        values
+    }
+
+    fn sampled_values(&self, id: usize) -> Vec<f64> {
+        let spec = self.spec;
+        match spec.sampling {
+            Sampling::Grid => grid_values(&spec.parameters, id),
+            Sampling::Random { seed, .. } => spec
+                .parameters
+                .iter()
+                .enumerate()
+                .map(|(d, p)| {
+                    p.values
+                        .at_fraction(rng(seed, d as u64, id as u64).random::<f64>())
+                })
+                .collect(),
+            Sampling::LatinHypercube { count, seed } => spec
+                .parameters
+                .iter()
+                .enumerate()
+                .map(|(d, p)| {
+                    let stratum = self.strata[d][id];
+                    let jitter: f64 = rng(seed, 1000 + d as u64, id as u64).random();
+                    p.values
+                        .at_fraction((f64::from(stratum) + jitter) / count as f64)
+                })
+                .collect(),
+        }
     }
 }
 

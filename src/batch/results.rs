@@ -196,6 +196,63 @@ pub fn write_csv(
     let mut sorted: Vec<&CaseResult> = rows.iter().collect();
     sorted.sort_by_key(|r| r.id);
     sorted.dedup_by_key(|r| r.id);
+    write_csv_rows(path, parameter_columns, sorted.into_iter().cloned().map(Ok))
+}
+
+/// Writes `results.csv` from a journal without holding its rows: the first line of each case
+/// in `keep`, sorted by id. Memory grows with the number of cases by a few words each, not by
+/// their rows.
+pub fn write_csv_from_journal(
+    journal: &Path,
+    keep: impl Fn(usize) -> bool,
+    path: &Path,
+    parameter_columns: &[String],
+) -> std::io::Result<()> {
+    use std::io::{BufRead, Read, Seek};
+    // Pass 1: where each kept case's line starts.
+    let mut index: Vec<(usize, u64, usize)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    {
+        let mut reader = std::io::BufReader::new(std::fs::File::open(journal)?);
+        let mut line = String::new();
+        let mut offset = 0u64;
+        loop {
+            line.clear();
+            let n = reader.read_line(&mut line)?;
+            if n == 0 {
+                break;
+            }
+            #[derive(Deserialize)]
+            struct IdOnly {
+                id: usize,
+            }
+            if let Ok(r) = serde_json::from_str::<IdOnly>(&line)
+                && keep(r.id)
+                && seen.insert(r.id)
+                && serde_json::from_str::<CaseResult>(&line).is_ok()
+            {
+                index.push((r.id, offset, n));
+            }
+            offset += n as u64;
+        }
+    }
+    index.sort_by_key(|e| e.0);
+    // Pass 2: read each line again where it is, in id order.
+    let mut file = std::fs::File::open(journal)?;
+    let rows = index.into_iter().map(move |(_, offset, n)| {
+        file.seek(std::io::SeekFrom::Start(offset))?;
+        let mut buf = vec![0; n];
+        file.read_exact(&mut buf)?;
+        serde_json::from_slice::<CaseResult>(&buf).map_err(std::io::Error::other)
+    });
+    write_csv_rows(path, parameter_columns, rows)
+}
+
+fn write_csv_rows(
+    path: &Path,
+    parameter_columns: &[String],
+    rows: impl Iterator<Item = std::io::Result<CaseResult>>,
+) -> std::io::Result<()> {
     let tmp = path.with_extension("csv.tmp");
     {
         let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
@@ -207,7 +264,8 @@ pub fn write_csv(
             write!(out, ",{c}")?;
         }
         writeln!(out, ",status,error")?;
-        for r in sorted {
+        for r in rows {
+            let r = r?;
             write!(out, "{}", r.id)?;
             for v in &r.params {
                 write!(out, ",{v}")?;

@@ -1,13 +1,15 @@
 //! Running a sweep: one World per case, cases in parallel (rayon), each finished case appended to
 //! the journal at once, a failing or panicking case recorded and the sweep going on.
 
-use super::cases::{case_count, case_values, shard_ids};
-use super::results::{CaseResult, Figures, Status, read_journal, write_csv};
+use super::cases::{Sampler, case_count, case_values, shard_ids};
+use super::results::{
+    CaseResult, Figures, Status, read_journal, write_csv, write_csv_from_journal,
+};
 use super::spec::SweepSpec;
 use crate::output::Summary;
 use crate::scene::Scene;
 use crate::sim::Simulation;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
@@ -74,7 +76,17 @@ pub fn journal_path(out: &Path) -> PathBuf {
 
 /// Runs one case: set the parameters, build, simulate, summarise. Never panics.
 pub fn run_case(base: &Scene, spec: &SweepSpec, id: usize, trace_dir: Option<&Path>) -> CaseResult {
-    let params = case_values(spec, id);
+    run_case_with(base, spec, id, case_values(spec, id), trace_dir)
+}
+
+/// [`run_case`] with the case's parameter values already drawn.
+fn run_case_with(
+    base: &Scene,
+    spec: &SweepSpec,
+    id: usize,
+    params: Vec<f64>,
+    trace_dir: Option<&Path>,
+) -> CaseResult {
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
         || -> Result<(Figures, Option<String>), String> {
             let scene = crate::scene::paths::set(base, &spec.assignments(&params))?;
@@ -160,32 +172,36 @@ pub fn run_sweep(
     let journal = journal_path(&opts.out);
     let total = case_count(spec);
     let ids = shard_ids(total, opts.shard.0, opts.shard.1);
-    let mut done = if opts.resume {
-        read_journal(&journal)
-    } else {
-        Vec::new()
-    };
-    if !opts.resume && journal.exists() {
-        std::fs::remove_file(&journal)?;
-    }
-    // Rewrite the journal from its complete lines, so that a cut-off last line (a kill during a
-    // write) is gone before new lines are appended.
+    // Case id → it finished ok. Only this is kept per case: rows go to the journal as they come
+    // and results.csv is written from the journal, so memory stays flat as the case count grows.
+    let mut finished: HashMap<usize, bool> = HashMap::new();
+    // Rewrite the journal from its complete lines (resume) or start it empty, so that a cut-off
+    // last line (a kill during a write) is gone before new lines are appended.
     {
-        let mut f = std::fs::File::create(&journal)?;
-        for r in &done {
-            writeln!(
-                f,
-                "{}",
-                serde_json::to_string(r).map_err(std::io::Error::other)?
-            )?;
+        let tmp = journal.with_extension("jsonl.tmp");
+        let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        if opts.resume && journal.exists() {
+            use std::io::BufRead;
+            let reader = std::io::BufReader::new(std::fs::File::open(&journal)?);
+            for line in reader.lines() {
+                let line = line?;
+                if let Ok(r) = serde_json::from_str::<CaseResult>(&line)
+                    && !finished.contains_key(&r.id)
+                {
+                    finished.insert(r.id, r.status == Status::Ok);
+                    writeln!(out, "{line}")?;
+                }
+            }
         }
-        f.sync_all()?;
+        out.flush()?;
+        out.get_ref().sync_all()?;
+        drop(out);
+        std::fs::rename(&tmp, &journal)?;
     }
-    let finished: HashSet<usize> = done.iter().map(|r| r.id).collect();
     let pending: Vec<usize> = ids
         .iter()
         .copied()
-        .filter(|id| !finished.contains(id))
+        .filter(|id| !finished.contains_key(id))
         .collect();
     let trace_dir = spec.keep_traces.then(|| opts.out.join("cases"));
     let pool = rayon::ThreadPoolBuilder::new()
@@ -202,13 +218,15 @@ pub fn run_sweep(
         scope.spawn(move || {
             pool.install(|| {
                 use rayon::prelude::*;
+                let sampler = Sampler::new(spec);
                 pending.par_iter().for_each_with(tx, |tx, &id| {
                     let stopped = opts
                         .stop
                         .as_ref()
                         .is_some_and(|s| s.load(Ordering::Relaxed));
                     if !stopped {
-                        let _ = tx.send(run_case(base, spec, id, trace_dir));
+                        let params = sampler.values(id);
+                        let _ = tx.send(run_case_with(base, spec, id, params, trace_dir));
                     }
                 });
             });
@@ -222,26 +240,28 @@ pub fn run_sweep(
             file.flush()?;
             ran += 1;
             progress.tick(ran);
-            done.push(r);
+            finished.insert(r.id, r.status == Status::Ok);
         }
         Ok(())
     })?;
     file.sync_all()?;
     progress.finish(ran);
     let mine: HashSet<usize> = ids.iter().copied().collect();
-    done.retain(|r| mine.contains(&r.id));
-    let failed = done.iter().filter(|r| r.status != Status::Ok).count();
+    let finished_here = ids.iter().filter(|id| finished.contains_key(id)).count();
+    let failed = ids
+        .iter()
+        .filter(|id| finished.get(id) == Some(&false))
+        .count();
     let results = opts.out.join("results.csv");
-    let columns = spec.columns();
-    write_csv(&results, &columns, &done)?;
+    write_csv_from_journal(&journal, |id| mine.contains(&id), &results, &spec.columns())?;
     Ok(SweepReport {
         cases: ids.len(),
         ran,
-        finished: done.len(),
+        finished: finished_here,
         failed,
         seconds: started.elapsed().as_secs_f64(),
         results,
-        interrupted: done.len() < ids.len(),
+        interrupted: finished_here < ids.len(),
     })
 }
 

@@ -141,3 +141,42 @@ fn comparison_rows_are_the_summaries_figures_against_the_first() {
     let md = shiftlab::output::compare::markdown(&table);
     assert!(md.lines().count() == 10 && md.contains("TP+IP"));
 }
+
+#[test]
+fn the_actuator_lag_is_the_analytic_first_order_response_tick_by_tick() {
+    // Eq. 4.5 with τ = 0.45 s: over a tick the command u (held, limited to 0..1140 kPa) moves the
+    // pressure as p(t + Δt) = u + (p(t) − u)·e^(−Δt/τ). The trace's command column is the
+    // controller's raw output for the tick that ends at its row.
+    // From the torque phase to the lock the controller holds a command per tick (before it, the
+    // fill profile is a signal evaluated continuously).
+    let (summary, result) = run("jeep_wj_45rfe_1_2_closed_loop_actuator_noise.ron");
+    let shift = &summary.phases["shift"];
+    let tr = &result.trace;
+    let t = tr.column("time_s").unwrap();
+    let p = tr.column("clutch2_pressure_Pa").unwrap();
+    let u = tr.column("clutch2_pressure_command_Pa").unwrap();
+    let tau = 0.45;
+    let mut checked = 0;
+    for k in 1..t.len() {
+        if t[k - 1] < shift.start_s || t[k] > shift.end_s {
+            continue;
+        }
+        let command = u[k].clamp(0.0, 1_140_000.0);
+        let expected = command + (p[k - 1] - command) * (-(t[k] - t[k - 1]) / tau).exp();
+        let scale = p[k].abs().max(1000.0);
+        assert!(
+            // Exact to rounding, except in ticks with a located event (the kiss-point crossing),
+            // where the state comes from the dense output: there to 1e-5.
+            (p[k] - expected).abs() <= 1e-5 * scale,
+            "t = {} s: pressure {} Pa, first-order response {} Pa",
+            t[k],
+            p[k],
+            expected
+        );
+        checked += usize::from(u[k] != 0.0);
+    }
+    assert!(
+        checked > 300,
+        "the controller commanded over {checked} ticks"
+    );
+}

@@ -48,7 +48,7 @@ fn closed_loop_upshifts_have_no_flare_and_no_tie_up() {
             "fourth->fifth"
         ]
     );
-    for q in &shifts[1..] {
+    for q in &shifts {
         assert!(
             q.flare_rad_s < 30.0 * RPM,
             "{}: flare {} rad/s",
@@ -108,4 +108,79 @@ fn kick_down_3_2_matches_speeds() {
 #[test]
 fn tip_in_2_1_hands_back_to_the_one_way_clutch() {
     downshift("jeep_wj_545rfe_tipin_2_1.ron", "second->first");
+}
+
+/// The 1-2 of a 545RFE launch, cut to its first 4 s (0.5 s past the 1-2 lock).
+fn first_upshift(file: &Path) -> ShiftQuality {
+    let source = std::fs::read_to_string(file).expect("reads");
+    let source = source.replacen("duration_s: 30.0,", "duration_s: 4.0,", 1);
+    let (scene, built) = shiftlab::scene::load_str(&file.display().to_string(), &source)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.solver.duration_s, 4.0);
+    let (result, shifts) = quality::run(&scene, built, &registry()).expect("builds");
+    assert!(result.error.is_none(), "{:?}", result.error);
+    assert_eq!(shifts.len(), 1);
+    let q = shifts[0].clone();
+    assert_eq!(q.shift, "first->second");
+    assert!(q.completed);
+    assert!(
+        q.energy_residual < 1e-4,
+        "energy residual {}",
+        q.energy_residual
+    );
+    q
+}
+
+/// Torque- and inertia-phase jerk (eq. 4.1), m²/s⁵, and clutch energy (eq. 4.2), J.
+fn tp_ip(q: &ShiftQuality) -> (f64, f64) {
+    let phases = q
+        .phases
+        .iter()
+        .filter(|p| p.name == "torque_phase" || p.name == "inertia_phase");
+    phases.fold((0.0, 0.0), |(j, e), p| {
+        (j + p.jerk_m2_s5, e + p.on_coming_j + p.off_going_j)
+    })
+}
+
+#[test]
+fn the_tuning_scene_is_the_closed_loop_scene_up_to_its_1_2() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (full, _) = shiftlab::scene::load_file(&dir.join("scenes/jeep_wj_545rfe_closed_loop.ron"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (cut, _) =
+        shiftlab::scene::load_file(&dir.join("tuning/jeep_wj_545rfe_1_2_closed_loop.ron"))
+            .unwrap_or_else(|e| panic!("{e}"));
+    let mut expect = full.clone();
+    expect.name = cut.name.clone();
+    expect.description = cut.description.clone();
+    expect.solver.duration_s = cut.solver.duration_s;
+    expect
+        .transmission
+        .as_mut()
+        .expect("a transmission")
+        .shifts
+        .truncate(1);
+    assert_eq!(expect, cut);
+}
+
+#[test]
+fn closed_loop_1_2_beats_the_open_loop_1_2() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let open = first_upshift(&dir.join("../../scenes/jeep_wj_545rfe.ron"));
+    let closed = first_upshift(&dir.join("scenes/jeep_wj_545rfe_closed_loop.ron"));
+    let ((j_open, e_open), (j_closed, e_closed)) = (tp_ip(&open), tp_ip(&closed));
+    // Measured: jerk 62.15 -> 3.52 m²/s⁵, clutch energy 20.64 -> 12.40 kJ.
+    assert!(j_closed < j_open, "jerk {j_closed} vs open loop {j_open}");
+    assert!(e_closed < e_open, "energy {e_closed} vs open loop {e_open}");
+    let shift_s = |q: &ShiftQuality| {
+        q.phases
+            .iter()
+            .filter(|p| p.name != "fill")
+            .map(|p| p.duration_s)
+            .sum::<f64>()
+    };
+    assert!(
+        shift_s(&closed) <= shift_s(&open),
+        "no slower than open loop"
+    );
 }

@@ -3,6 +3,8 @@
 
 pub mod best;
 pub mod cases;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 pub mod plots;
 pub mod results;
 pub mod runner;

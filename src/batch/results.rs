@@ -193,9 +193,7 @@ pub fn write_csv(
     parameter_columns: &[String],
     rows: &[CaseResult],
 ) -> std::io::Result<()> {
-    let mut sorted: Vec<&CaseResult> = rows.iter().collect();
-    sorted.sort_by_key(|r| r.id);
-    sorted.dedup_by_key(|r| r.id);
+    let sorted = sorted_rows(rows);
     write_csv_rows(path, parameter_columns, sorted.into_iter().cloned().map(Ok))
 }
 
@@ -208,6 +206,16 @@ pub fn write_csv_from_journal(
     path: &Path,
     parameter_columns: &[String],
 ) -> std::io::Result<()> {
+    write_csv_rows(path, parameter_columns, journal_rows(journal, keep)?)
+}
+
+/// The rows of a journal one at a time, without holding them: the first complete line of each
+/// case in `keep`, sorted by id. The journal is read once to find where each kept case's line
+/// starts, then each line is read again where it is, in id order.
+pub fn journal_rows(
+    journal: &Path,
+    keep: impl Fn(usize) -> bool,
+) -> std::io::Result<impl Iterator<Item = std::io::Result<CaseResult>>> {
     use std::io::{BufRead, Read, Seek};
     // Pass 1: where each kept case's line starts.
     let mut index: Vec<(usize, u64, usize)> = Vec::new();
@@ -239,13 +247,28 @@ pub fn write_csv_from_journal(
     index.sort_by_key(|e| e.0);
     // Pass 2: read each line again where it is, in id order.
     let mut file = std::fs::File::open(journal)?;
-    let rows = index.into_iter().map(move |(_, offset, n)| {
+    Ok(index.into_iter().map(move |(_, offset, n)| {
         file.seek(std::io::SeekFrom::Start(offset))?;
         let mut buf = vec![0; n];
         file.read_exact(&mut buf)?;
         serde_json::from_slice::<CaseResult>(&buf).map_err(std::io::Error::other)
-    });
-    write_csv_rows(path, parameter_columns, rows)
+    }))
+}
+
+/// The rows of `rows` sorted by id, the first of each id kept (what `write_csv` writes).
+pub fn sorted_rows(rows: &[CaseResult]) -> Vec<&CaseResult> {
+    let mut sorted: Vec<&CaseResult> = rows.iter().collect();
+    sorted.sort_by_key(|r| r.id);
+    sorted.dedup_by_key(|r| r.id);
+    sorted
+}
+
+/// A status as written in the results files: `ok`, `failed` or `panicked`.
+pub fn status_name(status: Status) -> String {
+    serde_json::to_value(status)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
 }
 
 fn write_csv_rows(
@@ -273,10 +296,7 @@ fn write_csv_rows(
             for v in r.figures.values() {
                 write!(out, ",{v}")?;
             }
-            let status = serde_json::to_value(r.status)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default();
+            let status = status_name(r.status);
             writeln!(
                 out,
                 ",{status},{}",

@@ -145,7 +145,7 @@ fn run_case_with(
 }
 
 /// Runs the sweep `spec` over `base`, writing `journal.jsonl` as cases finish and `results.csv`
-/// at the end.
+/// (and with the `parquet` feature `results.parquet`) at the end.
 pub fn run_sweep(
     base: &Scene,
     spec: &SweepSpec,
@@ -254,6 +254,13 @@ pub fn run_sweep(
         .count();
     let results = opts.out.join("results.csv");
     write_csv_from_journal(&journal, |id| mine.contains(&id), &results, &spec.columns())?;
+    #[cfg(feature = "parquet")]
+    super::parquet::write_parquet_from_journal(
+        &journal,
+        |id| mine.contains(&id),
+        &opts.out.join("results.parquet"),
+        &spec.columns(),
+    )?;
     Ok(SweepReport {
         cases: ids.len(),
         ran,
@@ -357,5 +364,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
     }
     let columns = spec.columns();
     write_csv(&out.join("results.csv"), &columns, &rows)?;
+    #[cfg(feature = "parquet")]
+    super::parquet::write_parquet(&out.join("results.parquet"), &columns, &rows)?;
     Ok(rows.len())
 }

@@ -126,7 +126,7 @@ fn main() -> ExitCode {
                 {
                     Ok(s) => println!("ok: {} ({})", path.display(), s.name),
                     Err(e) => {
-                        eprintln!("error: {e}");
+                        eprint!("{}", scene_error(&e));
                         failed = true;
                     }
                 }
@@ -144,14 +144,14 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
     let (scene, built) = match shiftlab::scene::load_file(path) {
         Ok(x) => x,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
     let sim = match Simulation::new(&scene, built) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
@@ -182,6 +182,16 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
         }
         None => ExitCode::SUCCESS,
     }
+}
+
+/// A scene error as printed: a code frame over the scene's text (see `SceneError::render`),
+/// coloured only when stderr is a terminal and `NO_COLOR` is unset. The frame itself is printed
+/// always, also into pipes and CI logs, because the marked line is the most useful part of the
+/// message there too; only the ANSI colours would be noise in a file.
+fn scene_error(e: &shiftlab::scene::SceneError) -> String {
+    use std::io::IsTerminal;
+    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    e.render_file(color)
 }
 
 /// `I/N` with 1 ≤ I ≤ N, as a 0-based index and a count.
@@ -215,14 +225,14 @@ fn sweep(
     let (scene, _) = match shiftlab::scene::load_file(scene_path) {
         Ok(x) => x,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
     let spec = match shiftlab::batch::load_spec(spec_path) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
@@ -367,7 +377,7 @@ fn compare(
         let (scene, sim) = match loaded {
             Ok(x) => x,
             Err(e) => {
-                eprintln!("error: {e}");
+                eprint!("{}", scene_error(&e));
                 return ExitCode::FAILURE;
             }
         };

@@ -375,3 +375,220 @@ fn a_repeated_name_points_at_the_repetition() {
         &["`turbine` is used twice", "must be unique"],
     );
 }
+
+#[test]
+fn non_positive_mass() {
+    for bad in ["0", "-1950"] {
+        let text = variant("mass_kg: 1950", &format!("mass_kg: {bad}"));
+        let e = error_of(&text);
+        assert_error(
+            &e,
+            position_of(&text, &format!("mass_kg: {bad}")),
+            "vehicle.mass_kg",
+            &["expected a positive mass in kg", bad],
+        );
+    }
+}
+
+#[test]
+fn tolerances_and_tick_out_of_range() {
+    for (from, to, field, says) in [
+        (
+            "rtol: 1e-8",
+            "rtol: 0.5",
+            "solver.rtol",
+            "relative tolerance",
+        ),
+        ("rtol: 1e-8", "rtol: 0", "solver.rtol", "relative tolerance"),
+        (
+            "atol: 1e-8",
+            "atol: -1e-8",
+            "solver.atol",
+            "absolute tolerance",
+        ),
+        (
+            "tick_s: 0.001",
+            "tick_s: 0.5",
+            "solver.tick_s",
+            "control tick",
+        ),
+        (
+            "duration_s: 6.0",
+            "duration_s: 0.0",
+            "solver.duration_s",
+            "run length",
+        ),
+    ] {
+        let text = variant(from, to);
+        let e = error_of(&text);
+        assert_error(&e, position_of(&text, to), field, &[says, "expected"]);
+    }
+}
+
+#[test]
+fn throttle_outside_0_to_1() {
+    // Per cent instead of a fraction.
+    let text = variant("signal: Constant(0.75)", "signal: Constant(75)");
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "signal: Constant(75)"),
+        "throttle.signal",
+        &[
+            "throttle of engine `engine`",
+            "reaches 75",
+            "between 0 and 1",
+        ],
+    );
+
+    // A ramp that goes below zero is an error although the channel's limits would clip it.
+    let text = variant(
+        "signal: Constant(0.75), min: 0.0, max: 1.0",
+        "signal: Ramp(start_s: 1.0, duration_s: 1.0, from: 0.75, to: -0.5), min: 0.0, max: 1.0",
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "signal: Ramp("),
+        "throttle.signal",
+        &["reaches -0.5", "between 0 and 1"],
+    );
+    // A tip-out to zero and back is fine.
+    let text = variant(
+        "signal: Constant(0.75)",
+        "signal: Table([(0.0, 0.75), (2.0, 0.0), (3.0, 1.0)])",
+    );
+    let (scene, built) = load_str("ok.ron", &text).unwrap_or_else(|e| panic!("{e}"));
+    Simulation::new(&scene, built).unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn clutch_pressure_above_line_pressure() {
+    // The channel's max is the line pressure, 1140 kPa; a profile rising to 1.5 MPa exceeds it.
+    let text = variant("p0: 650000", "p0: 1500000");
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "profile: Rise("),
+        "transmission.shifts.actuator.profile",
+        &[
+            "commands up to 1500000 on `clutch2_pressure_Pa`",
+            "above the line pressure of 1140000",
+        ],
+    );
+}
+
+#[test]
+fn planetary_set_that_contradicts_itself() {
+    let text = variant(
+        r#"Gear(name: "final_drive""#,
+        r#"Planetary(name: "bad_set", sun: "input_sun", ring: "input_sun", carrier: "input_carrier", sun_teeth: 30, ring_teeth: 70),
+        Gear(name: "final_drive""#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"ring: "input_sun""#),
+        "bad_set.ring",
+        &["both its sun and its ring", "three different members"],
+    );
+
+    // Fewer ring teeth than sun teeth is no planetary set either.
+    let text = text
+        .replace(r#"ring: "input_sun""#, r#"ring: "axle_input""#)
+        .replace("ring_teeth: 70", "ring_teeth: 20");
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "ring_teeth: 20"),
+        "bad_set.ring_teeth",
+        &["more ring teeth than sun teeth"],
+    );
+}
+
+#[test]
+fn gear_chain_that_contradicts_itself() {
+    // A member geared to itself with a ratio other than 1 can only stand still.
+    let text = variant(
+        r#"Gear(name: "final_drive""#,
+        r#"Gear(name: "loop", a: "wheel", b: "wheel", ratio: 2.0),
+        Gear(name: "final_drive""#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"Gear(name: "loop""#),
+        "loop",
+        &["over-constrains the network"],
+    );
+}
+
+#[test]
+fn misspellings_get_the_nearest_name() {
+    let text = variant(
+        r#"(name: "turbine", inertia_kgm2: 0.060)"#,
+        r#"(name: "turbine", inertia_kg_m2: 0.060)"#,
+    );
+    let e = error_of(&text);
+    assert!(e.message.ends_with("did you mean `inertia_kgm2`?"), "{e}");
+    let text = variant(r#"b: "input_sun")"#, r#"b: "input_sunn")"#);
+    assert!(
+        error_of(&text)
+            .message
+            .contains("did you mean `input_sun`?")
+    );
+    // A kind one letter off.
+    let text = variant(r#"WetClutch("#, r#"WetCluch("#);
+    assert!(
+        error_of(&text)
+            .message
+            .contains("did you mean `WetClutch`?")
+    );
+    // Nothing near: no guess.
+    let text = variant(
+        r#"OneWayClutch(name: "sprag""#,
+        r#"SpragClutch(name: "sprag""#,
+    );
+    assert!(!error_of(&text).message.contains("did you mean"));
+}
+
+#[test]
+fn the_code_frame_marks_the_token_names_the_field_and_its_unit() {
+    let text = variant(
+        r#"(name: "turbine", inertia_kgm2: 0.060)"#,
+        r#"(name: "turbine", inertia_kgm2: -0.060)"#,
+    );
+    let e = error_of(&text);
+    let frame = e.render(&text, false);
+    let (line, column) = (e.line, e.column);
+    // The one-line form heads it, the box names the place, the line is shown and underlined.
+    assert!(frame.starts_with(&format!("Error: {e}\n")), "{frame}");
+    assert!(
+        frame.contains(&format!("bad.ron:{line}:{column}")),
+        "{frame}"
+    );
+    assert!(
+        frame.contains(r#"(name: "turbine", inertia_kgm2: -0.060),"#),
+        "{frame}"
+    );
+    assert!(frame.contains("in `turbine.inertia_kgm2`"), "{frame}");
+    assert!(frame.contains("is in kg·m²"), "{frame}");
+    // The underline starts under the token's first character and spans the token.
+    let shown = frame
+        .lines()
+        .find(|l| l.contains("inertia_kgm2: -0.060"))
+        .unwrap();
+    let under = frame
+        .lines()
+        .skip_while(|l| !l.contains("inertia_kgm2: -0.060"))
+        .nth(1)
+        .unwrap();
+    let at = shown.find("inertia_kgm2").unwrap();
+    let marks: String = under.chars().skip(shown[..at].chars().count()).collect();
+    assert!(marks.starts_with("────"), "{frame}");
+    assert!(
+        !frame.contains('\u{1b}'),
+        "no colours were asked for: {frame}"
+    );
+    assert!(e.render(&text, true).contains('\u{1b}'));
+}

@@ -154,6 +154,35 @@ impl Signal {
         }
     }
 
+    /// The least and the greatest value the signal takes at any time (for a sum, the bounds of
+    /// its parts added: never too narrow, possibly wide). In the signal's own unit.
+    pub fn range(&self) -> (f64, f64) {
+        let span = |a: f64, b: f64| (a.min(b), a.max(b));
+        match self {
+            Signal::Constant(v) => (*v, *v),
+            Signal::Step { before, after, .. } => span(*before, *after),
+            Signal::Ramp { from, to, .. } => span(*from, *to),
+            Signal::Sine {
+                amplitude, offset, ..
+            } => (offset - amplitude.abs(), offset + amplitude.abs()),
+            Signal::Pulse { low, high, .. } => span(*low, *high),
+            Signal::Table(points) => points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p.1), hi.max(p.1))
+                }),
+            Signal::Rise { p0, .. } => span(0.0, *p0),
+            Signal::Sum(parts) => parts.iter().fold((0.0, 0.0), |(lo, hi), s| {
+                let (a, b) = s.range();
+                (lo + a, hi + b)
+            }),
+            Signal::Scale { factor, signal } => {
+                let (a, b) = signal.range();
+                span(factor * a, factor * b)
+            }
+        }
+    }
+
     /// Checks what parses but cannot be evaluated; returns a description of the first problem.
     pub fn validate(&self) -> Result<(), String> {
         match self {

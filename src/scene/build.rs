@@ -251,6 +251,8 @@ impl Builder<'_> {
             self.part(&mut net, &channels, p, grade)?;
         }
 
+        self.throttle_ranges()?;
+
         // Structure checks: every member connected, the rigid couplings consistent.
         if let Some(&name) = net.unconnected_members().first() {
             let i = net.member(name).unwrap_or(0);
@@ -483,6 +485,27 @@ impl Builder<'_> {
                         m,
                     )
                 })?;
+                // A command above the channel's upper limit (for an apply pressure, the line
+                // pressure) would be clipped silently: say so instead.
+                if let Some(spec) = self.scene.channels.iter().find(|c| c.name == channel) {
+                    let (_, peak) = profile.range();
+                    if peak > spec.max {
+                        let what = if channel.ends_with("_Pa") {
+                            "the line pressure"
+                        } else {
+                            "the channel's upper limit"
+                        };
+                        return Err(err(
+                            &actuator(profile_field),
+                            &label(&format!("actuator.{profile_field}")),
+                            format!(
+                                "the profile commands up to {peak} on `{channel}`, above {what} \
+                                 of {} (the channel's `max`); lower the profile or raise `max`",
+                                spec.max
+                            ),
+                        ));
+                    }
+                }
             }
             if let ActuatorSpec::TorqueSensor(spec) = &sh.actuator {
                 spec.validate()
@@ -512,6 +535,46 @@ impl Builder<'_> {
                         unknown("part with a torque output", &spec.sensor.part, parts),
                     ));
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that every channel read as a throttle (an engine's `throttle`, the transmission's
+    /// `throttle`) stays within 0..1 as its signal (or held value) drives it.
+    fn throttle_ranges(&self) -> Result<(), SceneError> {
+        let s = self.scene;
+        let mut readers: Vec<(&str, String)> = Vec::new();
+        for p in &s.parts {
+            if let PartSpec::Engine { name, throttle, .. } = p {
+                readers.push((throttle.as_str(), format!("engine `{name}`")));
+            }
+        }
+        if let Some(tx) = &s.transmission {
+            readers.push((tx.throttle.as_str(), "the shift schedule".to_string()));
+        }
+        for (channel, reader) in readers {
+            let Some(i) = s.channels.iter().position(|c| c.name == channel) else {
+                continue;
+            };
+            let c = &s.channels[i];
+            let ((lo, hi), field) = match &c.signal {
+                Some(sig) => (sig.range(), "signal"),
+                None => ((c.initial, c.initial), "initial"),
+            };
+            // Not clipped by the channel's limits: `Constant(75)` meant as 75 % under `max: 1.0`
+            // would run at full throttle without a word.
+            if !(lo >= 0.0 && hi <= 1.0) {
+                let value = if lo < 0.0 || lo.is_nan() { lo } else { hi };
+                return Err(self.map.error_path(
+                    &[Step::Field("channels"), Step::Index(i), Step::Field(field)],
+                    &format!("{}.{field}", c.name),
+                    format!(
+                        "channel `{}` is the throttle of {reader} and reaches {value}; expected a \
+                         throttle between 0 and 1 (a fraction of full throttle, not per cent)",
+                        c.name
+                    ),
+                ));
             }
         }
         Ok(())
@@ -653,6 +716,23 @@ impl Builder<'_> {
                 let s = self.member(net, name, "sun", sun)?;
                 let r = self.member(net, name, "ring", ring)?;
                 let c = self.member(net, name, "carrier", carrier)?;
+                for (field, i, j, other) in [
+                    ("ring", r, s, "sun"),
+                    ("carrier", c, s, "sun"),
+                    ("carrier", c, r, "ring"),
+                ] {
+                    if i == j {
+                        return Err(self.err(
+                            name,
+                            field,
+                            format!(
+                                "the planetary set names `{}` as both its {other} and its \
+                                 {field}: sun, ring and carrier must be three different members",
+                                net.members[i].name
+                            ),
+                        ));
+                    }
+                }
                 self.positive(name, "sun_teeth", *sun_teeth, "tooth count")?;
                 if ring_teeth.is_nan() || ring_teeth <= sun_teeth {
                     return Err(self.err(name, "ring_teeth", format!("expected more ring teeth than sun teeth, got {ring_teeth} <= {sun_teeth}")));
@@ -1183,8 +1263,11 @@ fn unknown(kind: &str, name: &str, known: Vec<&str>) -> String {
     if known.is_empty() {
         format!("no {kind} named `{name}`: the scene has none")
     } else {
+        let hint = super::error::nearest(name, known.iter().copied())
+            .map(|near| format!("did you mean `{near}`? "))
+            .unwrap_or_default();
         format!(
-            "no {kind} named `{name}`; {kind}s are: {}",
+            "no {kind} named `{name}`; {hint}{kind}s are: {}",
             known.join(", ")
         )
     }

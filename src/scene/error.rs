@@ -31,6 +31,147 @@ impl std::fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
+impl SceneError {
+    /// The error as a code frame over `source` (the text the error's positions refer to): the
+    /// message, the offending line with the token under it marked and the field named, and a note
+    /// on the field's unit when its name carries one. `color` adds ANSI colours (for a terminal).
+    /// Falls back to the one-line [`Display`](std::fmt::Display) when the error has no position.
+    pub fn render(&self, source: &str, color: bool) -> String {
+        if self.line == 0 {
+            return format!("error: {self}\n");
+        }
+        use ariadne::{Config, IndexType, Label, Report, ReportKind, Source};
+        let map = SourceMap::new(&self.file, source);
+        let start = map.offset(self.line, self.column);
+        let end = map
+            .token_end(start)
+            .max(start + 1)
+            .min(source.len().max(start));
+        let file = self.file.as_str();
+        let label = if self.field.is_empty() {
+            "here".to_string()
+        } else {
+            format!("in `{}`", self.field)
+        };
+        let mut report = Report::build(ReportKind::Error, (file, start..end))
+            .with_config(
+                Config::default()
+                    .with_color(color)
+                    .with_index_type(IndexType::Byte),
+            )
+            // The one-line form first: it is what a terminal or an editor jumps to.
+            .with_message(self)
+            .with_label(Label::new((file, start..end)).with_message(label));
+        // The unit of the field meant: the suggested name for a misspelling, none for a name
+        // that is not a field at all.
+        let meant = match self.message.split_once("did you mean `") {
+            Some((_, rest)) => rest.split('`').next(),
+            None if self.message.starts_with("Unexpected") => None,
+            None => Some(self.field.as_str()),
+        };
+        if let Some(unit) = meant.and_then(unit_hint) {
+            report = report.with_note(unit);
+        }
+        let mut out = Vec::new();
+        match report
+            .finish()
+            .write((file, Source::from(source)), &mut out)
+        {
+            Ok(()) => String::from_utf8_lossy(&out).into_owned(),
+            Err(_) => format!("error: {self}\n"),
+        }
+    }
+
+    /// [`SceneError::render`] over the file the error names, read again from disk; the one-line
+    /// form when the file cannot be read (a scene built in memory, `<string>`).
+    pub fn render_file(&self, color: bool) -> String {
+        match std::fs::read_to_string(&self.file) {
+            Ok(source) => self.render(&source, color),
+            Err(_) => format!("error: {self}\n"),
+        }
+    }
+}
+
+/// Units named by the end of a field's name (`inertia_kgm2`, `speed_rpm`, `kiss_pressure_Pa`),
+/// longest suffix first.
+const UNIT_SUFFIXES: &[(&str, &str)] = &[
+    (
+        "_Nm_vs_rpm",
+        "a table of (speed in rpm, torque in N·m) breakpoints",
+    ),
+    (
+        "_rpm_vs_throttle",
+        "a table of (throttle in 0..1, output speed in rpm) breakpoints",
+    ),
+    ("_Nms_per_rad", "N·m·s/rad"),
+    ("_Nm_per_rad", "N·m/rad"),
+    ("_s_per_rad", "s/rad"),
+    ("_kg_m3", "kg/m³"),
+    ("_rad_s", "rad/s"),
+    ("_kgm2", "kg·m²"),
+    ("_m_s", "m/s"),
+    ("_rpm", "rev/min (1 rpm = 2π/60 rad/s)"),
+    ("_kPa", "kPa"),
+    ("_Pa", "Pa (1 bar = 100 000 Pa, 1 kPa = 1000 Pa)"),
+    ("_Nm", "N·m"),
+    ("_kg", "kg"),
+    ("_m2", "m²"),
+    ("_m3", "m³"),
+    ("_hz", "Hz"),
+    ("_rad", "rad"),
+    ("_N", "N"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
+/// A note on the unit of `field` (its last path segment), if its name carries one.
+pub fn unit_hint(field: &str) -> Option<String> {
+    let name = field.rsplit('.').next().unwrap_or(field);
+    UNIT_SUFFIXES
+        .iter()
+        .find(|(suffix, _)| name.ends_with(suffix))
+        .map(|(_, unit)| {
+            format!("`{name}` is in {unit}; units are SI unless a field's name says otherwise")
+        })
+}
+
+/// Edit distance (insertions, deletions, substitutions, transpositions of neighbours) between
+/// `a` and `b`, compared without case.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.to_lowercase().chars().collect();
+    let b: Vec<char> = b.to_lowercase().chars().collect();
+    // Three rows of the optimal-string-alignment table.
+    let mut before: Vec<usize> = vec![0; b.len() + 1];
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut row = vec![0; b.len() + 1];
+    for i in 1..=a.len() {
+        row[0] = i;
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut d = (prev[j] + 1).min(row[j - 1] + 1).min(prev[j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d = d.min(before[j - 2] + 1);
+            }
+            row[j] = d;
+        }
+        std::mem::swap(&mut before, &mut prev);
+        std::mem::swap(&mut prev, &mut row);
+    }
+    prev[b.len()]
+}
+
+/// The candidate nearest to `name` by [`edit_distance`], if it is near enough to be a
+/// misspelling (at most a third of the name's length, at least one edit); ties go to the first.
+pub fn nearest<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<&'c str> {
+    let limit = (name.chars().count() / 3).max(1);
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(name, c), c))
+        .filter(|&(d, _)| d <= limit)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, c)| c)
+}
+
 /// One step of a path from the top of a scene to the text of one of its items or fields.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Step<'s> {
@@ -120,6 +261,16 @@ impl<'a> SourceMap<'a> {
         } else {
             text.to_string()
         })
+    }
+
+    /// One past the last byte of the token that starts at `offset` (`offset` at the end).
+    pub fn token_end(&self, offset: usize) -> usize {
+        Lexer {
+            src: self.source,
+            pos: offset.min(self.source.len()),
+        }
+        .next()
+        .map_or(offset, |(_, _, end)| end)
     }
 
     /// Byte offset of what `path` names: a field's key, a list element's first character. When a

@@ -1,7 +1,7 @@
 //! Reading a scene: RON parse with positions, then building and validating.
 
 use super::build::{BuiltScene, build};
-use super::error::{SceneError, SourceMap};
+use super::error::{SceneError, SourceMap, nearest};
 use super::schema::Scene;
 use std::path::Path;
 
@@ -90,6 +90,17 @@ fn parse_error(file: &str, source: &str, e: &ron::error::SpannedError) -> SceneE
             | E::ExpectedIdentifier
             | E::TrailingCharacters
     );
+    // A misspelt field or kind: the nearest of the allowed names.
+    if let E::NoSuchStructField {
+        expected, found, ..
+    }
+    | E::NoSuchEnumVariant {
+        expected, found, ..
+    } = &e.code
+        && let Some(near) = nearest(found, expected.iter().copied())
+    {
+        message.push_str(&format!("; did you mean `{near}`?"));
+    }
     if says_what_was_found {
         match map.token_at(offset) {
             Some(token) => message.push_str(&format!(", found `{token}`")),

@@ -592,3 +592,17 @@ fn the_code_frame_marks_the_token_names_the_field_and_its_unit() {
     );
     assert!(e.render(&text, true).contains('\u{1b}'));
 }
+
+#[test]
+fn nan_is_no_number() {
+    // RON reads `NaN` as a float; no field of a scene means it, and it would slip past every
+    // `v > 0` check.
+    let text = variant("frontal_area_m2: 2.7", "frontal_area_m2: NaN");
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "NaN"),
+        "road.frontal_area_m2",
+        &["expected a number, found `NaN`"],
+    );
+}

@@ -226,6 +226,7 @@ pub fn write_csv(
             )?;
         }
         out.flush()?;
+        out.get_ref().sync_all()?;
     }
     std::fs::rename(tmp, path)
 }

@@ -67,6 +67,24 @@ pub fn read_folder_spec(out: &Path) -> std::io::Result<SweepSpec> {
     serde_json::from_str(&text).map_err(std::io::Error::other)
 }
 
+/// Writes a whole journal: to `journal.jsonl.tmp`, synced, then renamed over `path`.
+fn write_journal(path: &Path, rows: &[CaseResult]) -> std::io::Result<()> {
+    let tmp = path.with_extension("jsonl.tmp");
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        for r in rows {
+            writeln!(
+                f,
+                "{}",
+                serde_json::to_string(r).map_err(std::io::Error::other)?
+            )?;
+        }
+        f.flush()?;
+        f.get_ref().sync_all()?;
+    }
+    std::fs::rename(tmp, path)
+}
+
 /// The journal of a sweep folder.
 pub fn journal_path(out: &Path) -> PathBuf {
     out.join("journal.jsonl")
@@ -169,18 +187,9 @@ pub fn run_sweep(
         std::fs::remove_file(&journal)?;
     }
     // Rewrite the journal from its complete lines, so that a cut-off last line (a kill during a
-    // write) is gone before new lines are appended.
-    {
-        let mut f = std::fs::File::create(&journal)?;
-        for r in &done {
-            writeln!(
-                f,
-                "{}",
-                serde_json::to_string(r).map_err(std::io::Error::other)?
-            )?;
-        }
-        f.sync_all()?;
-    }
+    // write) is gone before new lines are appended; written aside and renamed, so that a kill
+    // during the rewrite leaves the old journal whole.
+    write_journal(&journal, &done)?;
     let finished: HashSet<usize> = done.iter().map(|r| r.id).collect();
     let pending: Vec<usize> = ids
         .iter()
@@ -214,11 +223,11 @@ pub fn run_sweep(
             });
         });
         for r in rx {
-            writeln!(
-                file,
-                "{}",
-                serde_json::to_string(&r).map_err(std::io::Error::other)?
-            )?;
+            // One write of the whole line: a kill leaves at most one cut-off last line, which
+            // reading the journal ignores.
+            let mut line = serde_json::to_string(&r).map_err(std::io::Error::other)?;
+            line.push('\n');
+            file.write_all(line.as_bytes())?;
             file.flush()?;
             ran += 1;
             progress.tick(ran);
@@ -327,14 +336,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
         }
     }
     rows.sort_by_key(|r| r.id);
-    let mut f = std::fs::File::create(journal_path(out))?;
-    for r in &rows {
-        writeln!(
-            f,
-            "{}",
-            serde_json::to_string(r).map_err(std::io::Error::other)?
-        )?;
-    }
+    write_journal(&journal_path(out), &rows)?;
     let columns = spec.columns();
     write_csv(&out.join("results.csv"), &columns, &rows)?;
     Ok(rows.len())

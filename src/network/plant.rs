@@ -62,8 +62,16 @@ pub struct SolverOptions {
     pub max_steps_per_tick: usize,
     /// Most mode changes in one tick before the run is stopped (Zeno behaviour).
     pub max_events_per_tick: usize,
-    /// Speeds beyond this are taken as a runaway, rad/s.
+    /// Speeds beyond this are taken as a runaway, rad/s (m/s for a translating body).
     pub max_speed: f64,
+    /// Most integration steps (accepted and rejected) in the whole run: a budget that keeps any
+    /// run from going on for ever, whatever its tick count.
+    pub max_steps_total: u64,
+    /// Most mode changes within any window of `zeno_window_s` before the run is stopped as Zeno
+    /// behaviour (events piling up in time, also across ticks).
+    pub zeno_events: usize,
+    /// Length of that window, s.
+    pub zeno_window_s: f64,
 }
 
 impl Default for SolverOptions {
@@ -76,7 +84,10 @@ impl Default for SolverOptions {
             max_step_s: 1.0,
             max_steps_per_tick: 200_000,
             max_events_per_tick: 200,
-            max_speed: 1e5,
+            max_speed: 2000.0,
+            max_steps_total: 50_000_000,
+            zeno_events: 100,
+            zeno_window_s: 0.01,
         }
     }
 }
@@ -94,10 +105,14 @@ pub enum PlantError {
     StepUnderflow { time_s: f64, mode: String },
     /// More steps than the budget in one tick.
     StepBudget { time_s: f64, steps: usize },
-    /// More mode changes than the budget in one tick.
+    /// More steps than the budget of the whole run.
+    RunBudget { time_s: f64, steps: u64 },
+    /// More mode changes than the budget in one tick or within a short window.
     Zeno {
         time_s: f64,
         events: usize,
+        /// The window they happened in, s.
+        window_s: f64,
         elements: String,
     },
 }
@@ -120,14 +135,21 @@ impl std::fmt::Display for PlantError {
                     "at t = {time_s:.6} s one tick took more than {steps} integration steps"
                 )
             }
+            PlantError::RunBudget { time_s, steps } => write!(
+                f,
+                "at t = {time_s:.6} s the run took more than its budget of {steps} integration \
+                 steps (solver.max_steps); the model is too stiff for the tolerance"
+            ),
             PlantError::Zeno {
                 time_s,
                 events,
+                window_s,
                 elements,
             } => write!(
                 f,
-                "at t = {time_s:.6} s more than {events} mode changes happened within one tick \
-                 (Zeno behaviour) in {elements}"
+                "at t = {time_s:.6} s more than {events} mode changes happened within \
+                 {:.3} ms (Zeno behaviour: events accumulating in time) in {elements}",
+                window_s * 1e3
             ),
         }
     }
@@ -224,6 +246,10 @@ pub struct Plant {
     fresh: bool,
     g_start: Vec<f64>,
     g_end: Vec<f64>,
+    /// Times of the latest mode changes, s, at most `zeno_events` + 1 of them.
+    recent_events: std::collections::VecDeque<f64>,
+    /// Steps attempted in the run (accepted, rejected, stops at breakpoints).
+    attempts: u64,
 }
 
 const SLIP_TOL: f64 = 1e-6;
@@ -389,6 +415,8 @@ impl Plant {
             fresh: false,
             g_start: Vec::new(),
             g_end: Vec::new(),
+            recent_events: std::collections::VecDeque::new(),
+            attempts: 0,
         };
         // Initial speeds must satisfy the rigid couplings; initial part states and lag states.
         plant.mode.project(&mut plant.y[..n]);
@@ -635,10 +663,13 @@ impl Plant {
                         steps: self.opts.max_steps_per_tick,
                     });
                 }
+                self.count_attempt()?;
                 if stop - self.t <= 1e-12 * stop.abs().max(1.0) {
                     self.t = stop;
                     if stop < t_end {
-                        events.extend(self.at_breakpoint());
+                        let changed = self.at_breakpoint();
+                        self.note_events(&changed, usize::MAX)?;
+                        events.extend(changed);
                     }
                     continue;
                 }
@@ -654,6 +685,7 @@ impl Plant {
                     steps: self.opts.max_steps_per_tick,
                 });
             }
+            self.count_attempt()?;
             let outcome = {
                 let rhs = rhs!(self, cap);
                 let scratch = &mut self.scratch;
@@ -661,6 +693,11 @@ impl Plant {
                 self.solver.attempt(&mut f, self.t, &self.y, h)
             };
             self.fresh = false;
+            if outcome.error.is_infinite() {
+                // No step size helps when the slope here is not finite already: a force
+                // element's torque (or a state's rate) is NaN or infinite at this state.
+                self.check_slope()?;
+            }
             if outcome.error > 1.0 {
                 self.stats.rejected += 1;
                 self.h = outcome.next_h;
@@ -693,7 +730,9 @@ impl Plant {
                 self.g_end = g_end;
                 if self.t >= stop && stop < t_end {
                     self.t = stop;
-                    events.extend(self.at_breakpoint());
+                    let changed = self.at_breakpoint();
+                    self.note_events(&changed, usize::MAX)?;
+                    events.extend(changed);
                 }
                 continue;
             }
@@ -733,6 +772,7 @@ impl Plant {
                 return Err(PlantError::Zeno {
                     time_s: self.t,
                     events: self.opts.max_events_per_tick,
+                    window_s: t_end - self.t.min(t_end),
                     elements: if names.is_empty() {
                         self.net.frictions[element].name.clone()
                     } else {
@@ -740,6 +780,7 @@ impl Plant {
                     },
                 });
             }
+            self.note_events(&changed, element)?;
             events.extend(changed);
             self.h = outcome.next_h.min(h).max(1e-9);
             self.start_steps();
@@ -768,12 +809,107 @@ impl Plant {
         events
     }
 
+    /// Counts a step against the run's budget.
+    fn count_attempt(&mut self) -> Result<(), PlantError> {
+        self.attempts += 1;
+        if self.attempts > self.opts.max_steps_total {
+            return Err(PlantError::RunBudget {
+                time_s: self.t,
+                steps: self.opts.max_steps_total,
+            });
+        }
+        Ok(())
+    }
+
+    /// Records the mode changes at the current time; more than `zeno_events` of them within
+    /// `zeno_window_s` is Zeno behaviour. `element` is the friction element whose event it was
+    /// (`usize::MAX` at a signal's breakpoint).
+    fn note_events(&mut self, changed: &[PlantEvent], element: usize) -> Result<(), PlantError> {
+        for _ in 0..changed.len() {
+            self.recent_events.push_back(self.t);
+        }
+        let window = self.opts.zeno_window_s;
+        while let Some(&first) = self.recent_events.front() {
+            if self.t - first > window {
+                self.recent_events.pop_front();
+            } else {
+                break;
+            }
+        }
+        if self.recent_events.len() > self.opts.zeno_events {
+            let mut names: Vec<&str> = changed
+                .iter()
+                .map(|e| self.net.frictions[e.element].name.as_str())
+                .collect();
+            if names.is_empty()
+                && let Some(f) = self.net.frictions.get(element)
+            {
+                names.push(&f.name);
+            }
+            names.dedup();
+            return Err(PlantError::Zeno {
+                time_s: self.t,
+                events: self.opts.zeno_events,
+                window_s: window,
+                elements: names.join(", "),
+            });
+        }
+        Ok(())
+    }
+
+    /// A non-finite slope at the current state, reported with the member it acts on, the force
+    /// elements that act on that member and the mode.
+    fn check_slope(&self) -> Result<(), PlantError> {
+        let n = self.layout.n_members;
+        let Some(i) = self.slope[..self.layout.n_controlled]
+            .iter()
+            .position(|v| !v.is_finite())
+        else {
+            return Ok(());
+        };
+        let what = if i < n {
+            let acting: Vec<&str> = self
+                .net
+                .forces
+                .iter()
+                .filter(|f| f.members().contains(&i))
+                .map(|f| f.name())
+                .collect();
+            format!(
+                "the acceleration of member '{}' is {} (forces on it from {})",
+                self.net.members[i].name,
+                self.slope[i],
+                if acting.is_empty() {
+                    "no force element".to_string()
+                } else {
+                    acting.join(", ")
+                }
+            )
+        } else {
+            format!("the rate of state {i} is {}", self.slope[i])
+        };
+        Err(PlantError::NonFinite {
+            time_s: self.t,
+            what,
+            mode: self.mode_name(),
+        })
+    }
+
     fn check_finite(&self) -> Result<(), PlantError> {
         for (i, v) in self.y[..self.layout.n_controlled].iter().enumerate() {
             let bad =
                 !v.is_finite() || (i < self.layout.n_members && v.abs() > self.opts.max_speed);
             if bad {
-                let what = if i < self.layout.n_members {
+                let what = if i < self.layout.n_members && v.is_finite() {
+                    let m = &self.net.members[i];
+                    format!(
+                        "the speed of member '{}' ran away: {v} {}, beyond the limit of ±{} \
+                         (solver.max_speed_rad_s)",
+                        m.name,
+                        if m.translating { "m/s" } else { "rad/s" },
+                        self.opts.max_speed
+                    )
+                } else if i < self.layout.n_members {
                     format!("the speed of member '{}' is {v}", self.net.members[i].name)
                 } else {
                     format!("state {i} is {v}")

@@ -33,6 +33,11 @@ impl TorqueConverter {
         if a_p < 1e-9 && a_t < 1e-9 {
             return (0.0, 0.0);
         }
+        if w_p.is_nan() || w_t.is_nan() {
+            // No branch below would take it (the mirror images would recurse for ever); the
+            // plant's guards report the NaN with its time and member.
+            return (f64::NAN, f64::NAN);
+        }
         if w_p >= w_t {
             // Pump drives: normal flow.
             if w_p > 0.0 {

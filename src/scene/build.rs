@@ -125,6 +125,42 @@ impl Builder<'_> {
             ),
         )?;
         check(
+            solver.duration_s / solver.tick_s <= 1e8,
+            "duration_s",
+            format!(
+                "expected at most 1e8 control ticks, got {:.3e} ({} s at a tick of {} s)",
+                solver.duration_s / solver.tick_s,
+                solver.duration_s,
+                solver.tick_s
+            ),
+        )?;
+        check(
+            solver.max_speed_rad_s > 0.0,
+            "max_speed_rad_s",
+            format!(
+                "expected a positive speed limit in rad/s, got {}",
+                solver.max_speed_rad_s
+            ),
+        )?;
+        check(
+            solver.max_steps >= 1,
+            "max_steps",
+            "expected a budget of at least 1 step".into(),
+        )?;
+        check(
+            solver.zeno_events >= 1,
+            "zeno_events",
+            "expected at least 1".into(),
+        )?;
+        check(
+            solver.zeno_window_s > 0.0 && solver.zeno_window_s.is_finite(),
+            "zeno_window_s",
+            format!(
+                "expected a positive window in s, got {}",
+                solver.zeno_window_s
+            ),
+        )?;
+        check(
             solver.record_every >= 1,
             "record_every",
             "expected at least 1".into(),
@@ -206,6 +242,15 @@ impl Builder<'_> {
                     format!("expected a lag time constant >= 0 s, got {}", c.lag_s),
                 ));
             }
+            for (field, v) in [("min", c.min), ("max", c.max)] {
+                if v.is_nan() {
+                    return Err(self.err(
+                        &c.name,
+                        field,
+                        "expected a number (or `None` for no limit), got NaN".into(),
+                    ));
+                }
+            }
             if c.min > c.max {
                 return Err(self.err(
                     &c.name,
@@ -284,6 +329,10 @@ impl Builder<'_> {
                     atol: solver.atol,
                 },
                 max_step_s: solver.tick_s,
+                max_speed: solver.max_speed_rad_s,
+                max_steps_total: solver.max_steps,
+                zeno_events: solver.zeno_events,
+                zeno_window_s: solver.zeno_window_s,
                 ..SolverOptions::default()
             },
             tick_s: solver.tick_s,

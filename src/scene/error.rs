@@ -247,6 +247,21 @@ impl<'a> SourceMap<'a> {
         lex.pos
     }
 
+    /// Byte offset of the first `NaN` written as a value (RON accepts it as a float; no field of
+    /// a scene means it), if any.
+    pub fn first_nan(&self) -> Option<usize> {
+        let mut lex = Lexer {
+            src: self.source,
+            pos: 0,
+        };
+        while let Some((tok, start, end)) = lex.next() {
+            if tok == Tok::Word && matches!(&self.source[start..end], "NaN" | "+NaN" | "-NaN") {
+                return Some(start);
+            }
+        }
+        None
+    }
+
     /// The token written at `offset` (a string, number, name or one punctuation character),
     /// shortened for messages; `None` at the end of the text.
     pub fn token_at(&self, offset: usize) -> Option<String> {

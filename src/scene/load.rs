@@ -121,6 +121,16 @@ fn parse_error(file: &str, source: &str, e: &ron::error::SpannedError) -> SceneE
 pub fn load_str(file: &str, source: &str) -> Result<(Scene, BuiltScene), SceneError> {
     let mut scene = parse(file, source)?;
     let map = SourceMap::new(file, source);
+    if let Some(at) = map.first_nan() {
+        let (line, column) = map.position(at);
+        return Err(SceneError {
+            file: file.to_string(),
+            line,
+            column,
+            field: map.field_at(at).unwrap_or_default(),
+            message: "expected a number, found `NaN`".into(),
+        });
+    }
     if let Some(schedule) = &mut scene.gain_schedule {
         // From here on the table's path holds from the working folder, so that a scene changed
         // in memory (a sweep's case) finds it too.

@@ -78,6 +78,31 @@ pub struct SolverSpec {
     /// Record every this many ticks in the trace.
     #[serde(default = "default_one")]
     pub record_every: usize,
+    /// A member speed beyond ± this is a runaway and stops the run, rad/s (m/s for a body).
+    #[serde(default = "default_max_speed")]
+    pub max_speed_rad_s: f64,
+    /// Budget of integration steps for the whole run; more stop it (it can never hang).
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+    /// More than this many mode changes within `zeno_window_s` stop the run (Zeno behaviour).
+    #[serde(default = "default_zeno_events")]
+    pub zeno_events: usize,
+    /// Window for `zeno_events`, s.
+    #[serde(default = "default_zeno_window")]
+    pub zeno_window_s: f64,
+}
+
+fn default_max_speed() -> f64 {
+    2000.0
+}
+fn default_max_steps() -> u64 {
+    50_000_000
+}
+fn default_zeno_events() -> usize {
+    100
+}
+fn default_zeno_window() -> f64 {
+    0.01
 }
 
 fn default_tick() -> f64 {

@@ -121,16 +121,7 @@ fn parse_error(file: &str, source: &str, e: &ron::error::SpannedError) -> SceneE
 pub fn load_str(file: &str, source: &str) -> Result<(Scene, BuiltScene), SceneError> {
     let mut scene = parse(file, source)?;
     let map = SourceMap::new(file, source);
-    if let Some(at) = map.first_nan() {
-        let (line, column) = map.position(at);
-        return Err(SceneError {
-            file: file.to_string(),
-            line,
-            column,
-            field: map.field_at(at).unwrap_or_default(),
-            message: "expected a number, found `NaN`".into(),
-        });
-    }
+    no_nan(file, &map)?;
     if let Some(schedule) = &mut scene.gain_schedule {
         // From here on the table's path holds from the working folder, so that a scene changed
         // in memory (a sweep's case) finds it too.
@@ -140,6 +131,24 @@ pub fn load_str(file: &str, source: &str) -> Result<(Scene, BuiltScene), SceneEr
     let scene = scheduled(scene, &map)?;
     let built = build(&scene, &map)?;
     Ok((scene, built))
+}
+
+/// An error at the first `NaN` of the text: RON reads it as a float, no field of a scene means
+/// it, and it slips past every `v > 0` check.
+fn no_nan(file: &str, map: &SourceMap) -> Result<(), SceneError> {
+    match map.first_nan() {
+        Some(at) => {
+            let (line, column) = map.position(at);
+            Err(SceneError {
+                file: file.to_string(),
+                line,
+                column,
+                field: map.field_at(at).unwrap_or_default(),
+                message: "expected a number, found `NaN`".into(),
+            })
+        }
+        None => Ok(()),
+    }
 }
 
 /// The scene with its gain schedule applied (see [`super::schedule`]).
@@ -176,6 +185,8 @@ pub fn rebuild(scene: &Scene) -> Result<(Scene, BuiltScene), SceneError> {
         ron::ser::to_string_pretty(scene, ron::ser::PrettyConfig::default()).unwrap_or_default();
     let label = format!("<{}>", scene.name);
     let map = SourceMap::new(&label, &text);
+    // A sweep can set a value to NaN; the scene's text in RON shows it as `NaN`.
+    no_nan(&label, &map)?;
     let scene = scheduled(scene.clone(), &map)?;
     let built = build(&scene, &map)?;
     Ok((scene, built))

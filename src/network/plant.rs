@@ -635,6 +635,7 @@ impl Plant {
         let mut events = Vec::new();
         let mut steps = 0usize;
         let mut mode_changes = 0usize;
+        let t_start = self.t;
         let n = self.layout.n_members;
         self.start_steps();
         while self.t < t_end {
@@ -772,7 +773,7 @@ impl Plant {
                 return Err(PlantError::Zeno {
                     time_s: self.t,
                     events: self.opts.max_events_per_tick,
-                    window_s: t_end - self.t.min(t_end),
+                    window_s: t_end - t_start,
                     elements: if names.is_empty() {
                         self.net.frictions[element].name.clone()
                     } else {

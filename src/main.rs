@@ -91,6 +91,14 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so `shiftlab check scenes/*.ron | head -1` would panic in `println!`
+    // once the reader has gone. A command-line tool should end quietly instead, as `cat` does.
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any other thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     match cli.command {
         Command::Run {
@@ -126,7 +134,7 @@ fn main() -> ExitCode {
                 {
                     Ok(s) => println!("ok: {} ({})", path.display(), s.name),
                     Err(e) => {
-                        eprintln!("error: {e}");
+                        eprint!("{}", scene_error(&e));
                         failed = true;
                     }
                 }
@@ -144,14 +152,14 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
     let (scene, built) = match shiftlab::scene::load_file(path) {
         Ok(x) => x,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
     let sim = match Simulation::new(&scene, built) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
@@ -182,6 +190,16 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
         }
         None => ExitCode::SUCCESS,
     }
+}
+
+/// A scene error as printed: a code frame over the scene's text (see `SceneError::render`),
+/// coloured only when stderr is a terminal and `NO_COLOR` is unset. The frame itself is printed
+/// always, also into pipes and CI logs, because the marked line is the most useful part of the
+/// message there too; only the ANSI colours would be noise in a file.
+fn scene_error(e: &shiftlab::scene::SceneError) -> String {
+    use std::io::IsTerminal;
+    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    e.render_file(color)
 }
 
 /// `I/N` with 1 ≤ I ≤ N, as a 0-based index and a count.
@@ -215,14 +233,14 @@ fn sweep(
     let (scene, _) = match shiftlab::scene::load_file(scene_path) {
         Ok(x) => x,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
     let spec = match shiftlab::batch::load_spec(spec_path) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
@@ -371,7 +389,7 @@ fn compare(
         let (scene, sim) = match loaded {
             Ok(x) => x,
             Err(e) => {
-                eprintln!("error: {e}");
+                eprint!("{}", scene_error(&e));
                 return ExitCode::FAILURE;
             }
         };

@@ -304,6 +304,7 @@ fn write_csv_rows(
             )?;
         }
         out.flush()?;
+        out.get_ref().sync_all()?;
     }
     std::fs::rename(tmp, path)
 }

@@ -105,24 +105,30 @@ fn run_case_with(
     params: Vec<f64>,
     trace_dir: Option<&Path>,
 ) -> CaseResult {
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
-        || -> Result<(Figures, Option<String>), String> {
-            let scene = crate::scene::paths::set(base, &spec.assignments(&params))?;
-            let (scene, built) = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
-            let mut sim = Simulation::new(&scene, built).map_err(|e| e.to_string())?;
-            if trace_dir.is_none() {
-                sim = sim.without_trace();
-            }
-            let result = sim.run();
-            let summary = Summary::from_run(&scene, &result);
-            if let Some(dir) = trace_dir {
-                let dir = dir.join(id.to_string());
-                crate::output::write_run(&dir, &result, &summary, false)
-                    .map_err(|e| e.to_string())?;
-            }
-            Ok((Figures::from_summary(&summary), result.error))
-        },
-    ));
+    guarded(id, params.clone(), || {
+        let scene = crate::scene::paths::set(base, &spec.assignments(&params))?;
+        let (scene, built) = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
+        let mut sim = Simulation::new(&scene, built).map_err(|e| e.to_string())?;
+        if trace_dir.is_none() {
+            sim = sim.without_trace();
+        }
+        let result = sim.run();
+        let summary = Summary::from_run(&scene, &result);
+        if let Some(dir) = trace_dir {
+            let dir = dir.join(id.to_string());
+            crate::output::write_run(&dir, &result, &summary, false).map_err(|e| e.to_string())?;
+        }
+        Ok((Figures::from_summary(&summary), result.error))
+    })
+}
+
+/// What a case body gives: its figures and the run's error, or why it could not run.
+type CaseOutcome = Result<(Figures, Option<String>), String>;
+
+/// Runs a case's body so that nothing it does can end the sweep: an error makes a failed row, a
+/// panic a panicked row with the panic's message.
+fn guarded(id: usize, params: Vec<f64>, body: impl FnOnce() -> CaseOutcome) -> CaseResult {
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(body));
     match outcome {
         Ok(Ok((figures, None))) => CaseResult {
             id,
@@ -378,4 +384,26 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
     #[cfg(feature = "parquet")]
     super::parquet::write_parquet(&out.join("results.parquet"), &columns, &rows)?;
     Ok(rows.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panicking_case_becomes_a_panicked_row_and_the_next_case_runs() {
+        let row = guarded(7, vec![1.5], || panic!("solver exploded at case {}", 7));
+        assert_eq!(row.status, Status::Panicked);
+        assert_eq!(row.id, 7);
+        assert_eq!(row.params, vec![1.5]);
+        assert_eq!(row.error.as_deref(), Some("solver exploded at case 7"));
+        assert!(row.figures.jerk_shift.is_nan());
+        let row = guarded(8, vec![], || Err("invalid parameter".into()));
+        assert_eq!(
+            (row.status, row.error.as_deref()),
+            (Status::Failed, Some("invalid parameter"))
+        );
+        let row = guarded(9, vec![], || Ok((Figures::missing(), None)));
+        assert_eq!(row.status, Status::Ok);
+    }
 }

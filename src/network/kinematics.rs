@@ -34,23 +34,8 @@ impl std::fmt::Display for KinematicsError {
 /// orthonormal basis of the null space of G, one column per degree of freedom.
 pub fn admissible_speeds(net: &Network, locked: &[usize]) -> DMatrix<f64> {
     let n = net.members.len();
-    let mut rows: Vec<Vec<f64>> = Vec::new();
-    for c in &net.constraints {
-        let mut r = vec![0.0; n];
-        for &(m, k) in &c.terms {
-            r[m] += k;
-        }
-        rows.push(r);
-    }
-    for &i in locked {
-        let f = &net.frictions[i];
-        let mut r = vec![0.0; n];
-        r[f.a] += 1.0;
-        if let Some(b) = f.b {
-            r[b] -= 1.0;
-        }
-        rows.push(r);
-    }
+    let mut rows = net.coupling_rows();
+    rows.extend(locked.iter().map(|&i| net.lock_row(i)));
     let g = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
     null_space(&g).1
 }

@@ -38,25 +38,13 @@ impl ModeMatrices {
     /// Assembles and factors the mode in which exactly the elements in `locked` are locked.
     pub fn new(net: &Network, locked: LockSet) -> Self {
         let n = net.members.len();
-        let mut rows: Vec<Vec<f64>> = Vec::new();
-        for c in &net.constraints {
-            let mut r = vec![0.0; n];
-            for &(m, k) in &c.terms {
-                r[m] += k;
-            }
-            rows.push(r);
-        }
+        let mut rows = net.coupling_rows();
         let first_lock_row = rows.len();
         let mut lock_row_of = vec![None; net.frictions.len()];
-        for (i, f) in net.frictions.iter().enumerate() {
+        for (i, row) in lock_row_of.iter_mut().enumerate() {
             if locked & (1 << i) != 0 {
-                let mut r = vec![0.0; n];
-                r[f.a] += 1.0;
-                if let Some(b) = f.b {
-                    r[b] -= 1.0;
-                }
-                lock_row_of[i] = Some(rows.len());
-                rows.push(r);
+                *row = Some(rows.len());
+                rows.push(net.lock_row(i));
             }
         }
         let g = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);

@@ -654,17 +654,17 @@ impl Plant {
             } else {
                 h
             };
+            // Every pass counts against the budgets, stops at breakpoints too, so that no loop
+            // of them can hang a run.
+            steps += 1;
+            if steps > self.opts.max_steps_per_tick {
+                return Err(PlantError::StepBudget {
+                    time_s: self.t,
+                    steps: self.opts.max_steps_per_tick,
+                });
+            }
+            self.count_attempt()?;
             if h <= 1e-14 * self.t.abs().max(1.0) {
-                // Stops at breakpoints count against the budget too, so that no loop of them
-                // can hang a run.
-                steps += 1;
-                if steps > self.opts.max_steps_per_tick {
-                    return Err(PlantError::StepBudget {
-                        time_s: self.t,
-                        steps: self.opts.max_steps_per_tick,
-                    });
-                }
-                self.count_attempt()?;
                 if stop - self.t <= 1e-12 * stop.abs().max(1.0) {
                     self.t = stop;
                     if stop < t_end {
@@ -679,14 +679,6 @@ impl Plant {
                     mode: self.mode_name(),
                 });
             }
-            steps += 1;
-            if steps > self.opts.max_steps_per_tick {
-                return Err(PlantError::StepBudget {
-                    time_s: self.t,
-                    steps: self.opts.max_steps_per_tick,
-                });
-            }
-            self.count_attempt()?;
             let outcome = {
                 let rhs = rhs!(self, cap);
                 let scratch = &mut self.scratch;

@@ -86,6 +86,32 @@ impl Network {
         self.forces.iter().position(|f| f.name() == name)
     }
 
+    /// The rows of the constraint matrix G (`G·ω = 0`) of the rigid couplings: one per coupling,
+    /// one coefficient per member.
+    pub fn coupling_rows(&self) -> Vec<Vec<f64>> {
+        self.constraints
+            .iter()
+            .map(|c| {
+                let mut r = vec![0.0; self.members.len()];
+                for &(m, k) in &c.terms {
+                    r[m] += k;
+                }
+                r
+            })
+            .collect()
+    }
+
+    /// The row of G that locks friction element `i`: ω_a − ω_b = 0 (ω_a = 0 for a brake).
+    pub fn lock_row(&self, i: usize) -> Vec<f64> {
+        let f = &self.frictions[i];
+        let mut r = vec![0.0; self.members.len()];
+        r[f.a] += 1.0;
+        if let Some(b) = f.b {
+            r[b] -= 1.0;
+        }
+        r
+    }
+
     /// Kinetic energy ½ Σ I ω² (½ m v² for a body), J.
     pub fn kinetic_energy(&self, omega: &[f64]) -> f64 {
         self.members

@@ -32,15 +32,23 @@ pub fn parse_ron<T: serde::de::DeserializeOwned>(
 
 /// Reads a file of the scene dialect; a file that cannot be read is an error naming it.
 pub fn read_ron<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T, SceneError> {
-    let file = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| SceneError {
-        file: file.clone(),
-        line: 0,
-        column: 0,
-        field: String::new(),
-        message: format!("cannot read the {what}: {e}"),
-    })?;
+    let (file, source) = read_source(path, what)?;
     parse_ron(&file, &source)
+}
+
+/// A file's name for errors and its text; `what` names it in the error if it cannot be read.
+fn read_source(path: &Path, what: &str) -> Result<(String, String), SceneError> {
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(source) => Ok((file, source)),
+        Err(e) => Err(SceneError {
+            file,
+            line: 0,
+            column: 0,
+            field: String::new(),
+            message: format!("cannot read the {what}: {e}"),
+        }),
+    }
 }
 
 /// A ron error as a scene error: at the first character of the offending text (ron's span may
@@ -167,14 +175,7 @@ fn scheduled(scene: Scene, map: &SourceMap) -> Result<Scene, SceneError> {
 
 /// Reads, parses and builds a scene file.
 pub fn load_file(path: &Path) -> Result<(Scene, BuiltScene), SceneError> {
-    let file = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| SceneError {
-        file: file.clone(),
-        line: 0,
-        column: 0,
-        field: String::new(),
-        message: format!("cannot read the scene file: {e}"),
-    })?;
+    let (file, source) = read_source(path, "scene file")?;
     load_str(&file, &source)
 }
 

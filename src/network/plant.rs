@@ -56,7 +56,8 @@ pub struct PlantEvent {
 pub struct SolverOptions {
     /// Error tolerances of the adaptive integration.
     pub tolerance: Tolerance,
-    /// Largest step, s (the control tick bounds it anyway).
+    /// Largest step, s. Steps go on across control ticks while no system changes an input (the
+    /// state at a tick is then read from the step's dense output).
     pub max_step_s: f64,
     /// Most integration steps in one tick before the run is stopped.
     pub max_steps_per_tick: usize,
@@ -250,6 +251,15 @@ pub struct Plant {
     recent_events: std::collections::VecDeque<f64>,
     /// Steps attempted in the run (accepted, rejected, stops at breakpoints).
     attempts: u64,
+    /// End time of an accepted step that reaches beyond the current tick, s: while it is set, `t`
+    /// and `y` are the step's dense output at the tick and the step's end state waits in
+    /// `y_ahead` (guards there in `g_ahead`, the next step size in `h_ahead`).
+    ahead: Option<f64>,
+    y_ahead: Vec<f64>,
+    g_ahead: Vec<f64>,
+    h_ahead: f64,
+    /// [`Channels::revision`](crate::plant::Channels::revision) at the start of the last tick.
+    seen_revision: u64,
 }
 
 const SLIP_TOL: f64 = 1e-6;
@@ -417,6 +427,11 @@ impl Plant {
             g_end: Vec::new(),
             recent_events: std::collections::VecDeque::new(),
             attempts: 0,
+            ahead: None,
+            y_ahead: vec![0.0; len],
+            g_ahead: Vec::new(),
+            h_ahead: 0.0,
+            seen_revision: 0,
         };
         // Initial speeds must satisfy the rigid couplings; initial part states and lag states.
         plant.mode.project(&mut plant.y[..n]);
@@ -570,7 +585,15 @@ impl Plant {
     /// tick changed it ([`ForceElement::tick_changed_eval`](crate::plant::ForceElement)). The
     /// network itself (members, couplings, friction laws) does not change during a run; its
     /// modes are cached as well.
+    ///
+    /// Inside a step that reaches beyond the tick nothing is checked again while no system changed
+    /// a channel and no force element's tick changed it: the step checked its guards over its
+    /// whole length already. Otherwise the rest of that step is dropped and stepping starts again
+    /// from the tick's state.
     pub fn begin_tick(&mut self) -> Vec<PlantEvent> {
+        let revision = self.channels.revision();
+        let channels_set = revision != self.seen_revision;
+        self.seen_revision = revision;
         // Systems may have changed channels since the last evaluation.
         let previous = &mut self.scratch.previous_inputs;
         previous.copy_from_slice(&self.scratch.inputs);
@@ -580,7 +603,7 @@ impl Plant {
         for &(c, k) in &self.layout.lagged {
             self.scratch.inputs[c] = self.y[k];
         }
-        let mut changed = self
+        let changed = self
             .scratch
             .inputs
             .iter()
@@ -592,15 +615,43 @@ impl Plant {
             omega: &self.y[..n],
             inputs: &self.scratch.inputs,
         };
+        let mut forces_changed = false;
         for f in self.net.forces.iter_mut() {
             f.on_tick(&ctx);
-            changed |= f.tick_changed_eval();
+            forces_changed |= f.tick_changed_eval();
         }
-        if changed {
+        if self.ahead.is_some() {
+            // The inputs were just evaluated at an interpolated state without the rest.
+            self.fresh = false;
+            if !channels_set && !forces_changed {
+                return Vec::new();
+            }
+            self.ahead = None;
+        }
+        if changed || forces_changed {
             self.fresh = false;
         }
         self.solver.invalidate();
         self.check_and_resolve()
+    }
+
+    /// Takes the state at `t` from the dense output of the step that reaches beyond the tick.
+    fn read_ahead(&mut self, t: f64) {
+        self.solver.interpolate(t, &mut self.y);
+        self.t = t;
+        self.fresh = false;
+    }
+
+    /// Moves to the end of the step that reached beyond the last tick, to step on from there.
+    fn commit_ahead(&mut self) {
+        self.ahead = None;
+        self.y.copy_from_slice(&self.y_ahead);
+        self.t = self.solver.last_step().0 + self.solver.last_step().1;
+        std::mem::swap(&mut self.g_start, &mut self.g_ahead);
+        self.h = self.h_ahead;
+        // The solver still holds the slope at the step's end (first same as last); the scratch
+        // belongs to an interpolated state.
+        self.fresh = false;
     }
 
     /// Resolves the modes if any element's mode condition is violated at the current state.
@@ -637,23 +688,44 @@ impl Plant {
         let mut mode_changes = 0usize;
         let t_start = self.t;
         let n = self.layout.n_members;
-        self.start_steps();
+        match self.ahead {
+            Some(t1) if t_end < t1 => {
+                // The whole tick lies inside the step taken already.
+                self.read_ahead(t_end);
+                self.check_finite()?;
+                return Ok(events);
+            }
+            Some(_) => {
+                self.commit_ahead();
+                self.check_finite()?;
+            }
+            None => self.start_steps(),
+        }
         while self.t < t_end {
             let mut stop = t_end;
             let mut cap = f64::INFINITY;
-            if let Some(b) = self.channels.next_breakpoint(self.t)
+            let next_breakpoint = self.channels.next_breakpoint(self.t);
+            if let Some(b) = next_breakpoint
                 && b <= t_end
             {
                 stop = b;
                 cap = b - 1e-12 * b.abs().max(1.0);
             }
-            let h = self.h.min(stop - self.t).min(self.opts.max_step_s);
-            // Do not leave a sliver before the stop.
-            let h = if stop - self.t - h < 1e-12 * stop.abs().max(1.0) {
-                stop - self.t
+            let wanted = self.h.min(self.opts.max_step_s);
+            // Room for a step beyond the tick: up to just before the next breakpoint.
+            let room = next_breakpoint.map_or(f64::INFINITY, |b| (b - self.t) * (1.0 - 1e-9));
+            let h = if stop == t_end && wanted > t_end - self.t && room > t_end - self.t {
+                wanted.min(room)
             } else {
-                h
+                let h = wanted.min(stop - self.t);
+                // Do not leave a sliver before the stop.
+                if stop - self.t - h < 1e-12 * stop.abs().max(1.0) {
+                    stop - self.t
+                } else {
+                    h
+                }
             };
+            let beyond = self.t + h > t_end;
             // Every pass counts against the budgets, stops at breakpoints too, so that no loop
             // of them can hang a run.
             steps += 1;
@@ -710,6 +782,17 @@ impl Plant {
             self.stats.steps += 1;
             let first_crossing =
                 (0..g_end.len()).find(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0);
+            if first_crossing.is_none() && beyond {
+                // Keep the step's end for the ticks it covers; this tick ends inside it.
+                self.y_ahead.copy_from_slice(&self.solver.y_new);
+                std::mem::swap(&mut self.g_ahead, &mut g_end);
+                self.g_end = g_end;
+                self.h_ahead = outcome.next_h;
+                self.ahead = Some(self.t + h);
+                self.read_ahead(t_end);
+                self.check_finite()?;
+                return Ok(events);
+            }
             if first_crossing.is_none() {
                 self.y.copy_from_slice(&self.solver.y_new);
                 self.t += h;
@@ -748,6 +831,15 @@ impl Plant {
             }
             self.g_end = g_end;
             let (t_event, element) = first;
+            if t_event > t_end {
+                // The event lies beyond this tick: end the tick on the dense output and find the
+                // event again from there (a system may change the inputs first).
+                self.read_ahead(t_end);
+                self.solver.invalidate();
+                self.h = outcome.next_h.min(h);
+                self.check_finite()?;
+                return Ok(events);
+            }
             let mut y_event = std::mem::take(&mut self.y_tmp);
             self.solver.interpolate(t_event, &mut y_event);
             self.y.copy_from_slice(&y_event);

@@ -66,6 +66,8 @@ impl Channel {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Channels {
     channels: Vec<Channel>,
+    /// Counts the changes systems made to the sources (see [`Channels::revision`]).
+    revision: u64,
 }
 
 impl Channels {
@@ -90,12 +92,24 @@ impl Channels {
 
     /// Sets a held value (a controller's output for the coming tick).
     pub fn set_held(&mut self, id: ChannelId, value: f64) {
-        self.channels[id.0].source = ChannelSource::Held(value);
+        let source = &mut self.channels[id.0].source;
+        // Holding the same value again is no change: the plant may go on with a step it took.
+        if !matches!(source, ChannelSource::Held(v) if v.to_bits() == value.to_bits()) {
+            *source = ChannelSource::Held(value);
+            self.revision += 1;
+        }
     }
 
     /// Lets a signal drive the channel from time `started_s` on (an actuator's profile).
     pub fn set_signal(&mut self, id: ChannelId, signal: Signal, started_s: f64) {
         self.channels[id.0].source = ChannelSource::Signal { signal, started_s };
+        self.revision += 1;
+    }
+
+    /// A number that grows whenever a source is set to something new: the plant compares it
+    /// between ticks to know whether the inputs it integrated with still hold.
+    pub fn revision(&self) -> u64 {
+        self.revision
     }
 
     /// All channels, in id order.

@@ -153,6 +153,11 @@ impl Builder<'_> {
             "expected at least 1".into(),
         )?;
         check(
+            solver.max_step_s > 0.0 && solver.max_step_s.is_finite(),
+            "max_step_s",
+            format!("expected a positive step in s, got {}", solver.max_step_s),
+        )?;
+        check(
             solver.zeno_window_s > 0.0 && solver.zeno_window_s.is_finite(),
             "zeno_window_s",
             format!(
@@ -328,7 +333,7 @@ impl Builder<'_> {
                     rtol: solver.rtol,
                     atol: solver.atol,
                 },
-                max_step_s: solver.tick_s,
+                max_step_s: solver.max_step_s.max(solver.tick_s),
                 max_speed: solver.max_speed_rad_s,
                 max_steps_total: solver.max_steps,
                 zeno_events: solver.zeno_events,

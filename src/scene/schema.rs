@@ -78,6 +78,10 @@ pub struct SolverSpec {
     /// Record every this many ticks in the trace.
     #[serde(default = "default_one")]
     pub record_every: usize,
+    /// Largest integration step, s (at least the tick). Steps run on across ticks while no
+    /// system changes an input; the state at each tick comes from the step's dense output.
+    #[serde(default = "default_max_step")]
+    pub max_step_s: f64,
     /// A member speed beyond ± this is a runaway and stops the run, rad/s (m/s for a body).
     #[serde(default = "default_max_speed")]
     pub max_speed_rad_s: f64,
@@ -92,6 +96,9 @@ pub struct SolverSpec {
     pub zeno_window_s: f64,
 }
 
+fn default_max_step() -> f64 {
+    0.02
+}
 fn default_max_speed() -> f64 {
     2000.0
 }

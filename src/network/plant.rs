@@ -4,7 +4,7 @@
 
 use super::mode::{LockSet, ModeMatrices};
 use super::topology::Network;
-use crate::integrate::{Dopri5, Tolerance, roots};
+use crate::integrate::{Method, Stepper, Tolerance, roots};
 use crate::plant::{Channels, EvalCtx, FrictionLaw};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -56,6 +56,8 @@ pub struct PlantEvent {
 pub struct SolverOptions {
     /// Error tolerances of the adaptive integration.
     pub tolerance: Tolerance,
+    /// The integration method.
+    pub method: Method,
     /// Largest step, s. Steps go on across control ticks while no system changes an input (the
     /// state at a tick is then read from the step's dense output).
     pub max_step_s: f64,
@@ -82,6 +84,7 @@ impl Default for SolverOptions {
                 rtol: 1e-7,
                 atol: 1e-7,
             },
+            method: Method::Explicit,
             max_step_s: 1.0,
             max_steps_per_tick: 200_000,
             max_events_per_tick: 200,
@@ -233,7 +236,7 @@ pub struct Plant {
     modes: Vec<FrictionMode>,
     cache: HashMap<LockSet, Arc<ModeMatrices>>,
     mode: Arc<ModeMatrices>,
-    solver: Dopri5,
+    solver: Stepper,
     h: f64,
     scratch: Scratch,
     projection_loss_j: f64,
@@ -401,7 +404,7 @@ impl Plant {
         cache.insert(0, mode.clone());
         let n_fr = net.frictions.len();
         let mut plant = Plant {
-            solver: Dopri5::new(len, n_controlled, opts.tolerance),
+            solver: Stepper::new(opts.method, len, n_controlled, opts.tolerance),
             net,
             channels,
             opts,
@@ -774,7 +777,7 @@ impl Plant {
                 &self.net,
                 &self.modes,
                 &self.mode,
-                &self.solver.y_new[..n],
+                &self.solver.y_new()[..n],
                 &self.scratch,
                 &mut g_end,
             );
@@ -784,7 +787,7 @@ impl Plant {
                 (0..g_end.len()).find(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0);
             if first_crossing.is_none() && beyond {
                 // Keep the step's end for the ticks it covers; this tick ends inside it.
-                self.y_ahead.copy_from_slice(&self.solver.y_new);
+                self.y_ahead.copy_from_slice(self.solver.y_new());
                 std::mem::swap(&mut self.g_ahead, &mut g_end);
                 self.g_end = g_end;
                 self.h_ahead = outcome.next_h;
@@ -794,7 +797,7 @@ impl Plant {
                 return Ok(events);
             }
             if first_crossing.is_none() {
-                self.y.copy_from_slice(&self.solver.y_new);
+                self.y.copy_from_slice(self.solver.y_new());
                 self.t += h;
                 self.h = outcome.next_h;
                 self.check_finite()?;
@@ -1201,7 +1204,8 @@ impl Plant {
             let after = self.net.kinetic_energy(&self.y[..n]);
             self.projection_loss_j += before - after;
         }
-        self.solver.invalidate();
+        // A new mode is a new right-hand side (and Jacobian).
+        self.solver.equations_changed();
         events
     }
 

@@ -334,6 +334,7 @@ impl Builder<'_> {
                     atol: solver.atol,
                 },
                 max_step_s: solver.max_step_s.max(solver.tick_s),
+                method: solver.method,
                 max_speed: solver.max_speed_rad_s,
                 max_steps_total: solver.max_steps,
                 zeno_events: solver.zeno_events,

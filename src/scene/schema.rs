@@ -69,6 +69,10 @@ pub struct SolverSpec {
     /// Control tick (the ECS schedule period), s.
     #[serde(default = "default_tick")]
     pub tick_s: f64,
+    /// Integration method: `Explicit` (Dormand–Prince 5(4), the default) or `Implicit`
+    /// (ROS34PW2, for stiff plants such as a tyre's slip at low speed).
+    #[serde(default)]
+    pub method: crate::integrate::Method,
     /// Relative tolerance of the adaptive integration.
     #[serde(default = "default_tol")]
     pub rtol: f64,

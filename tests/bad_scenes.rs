@@ -394,15 +394,15 @@ fn non_positive_mass() {
 fn tolerances_and_tick_out_of_range() {
     for (from, to, field, says) in [
         (
-            "rtol: 1e-8",
+            "rtol: 1e-6",
             "rtol: 0.5",
             "solver.rtol",
             "relative tolerance",
         ),
-        ("rtol: 1e-8", "rtol: 0", "solver.rtol", "relative tolerance"),
+        ("rtol: 1e-6", "rtol: 0", "solver.rtol", "relative tolerance"),
         (
-            "atol: 1e-8",
-            "atol: -1e-8",
+            "atol: 1e-6",
+            "atol: -1e-6",
             "solver.atol",
             "absolute tolerance",
         ),
@@ -418,10 +418,26 @@ fn tolerances_and_tick_out_of_range() {
             "solver.duration_s",
             "run length",
         ),
+        (
+            "tick_s: 0.001",
+            "max_step_s: -0.02, tick_s: 0.001",
+            "solver.max_step_s",
+            "positive step",
+        ),
     ] {
         let text = variant(from, to);
         let e = error_of(&text);
         assert_error(&e, position_of(&text, to), field, &[says, "expected"]);
+    }
+}
+
+#[test]
+fn unknown_integration_method() {
+    let text = variant("method: Implicit", "method: Implict");
+    let e = error_of(&text);
+    assert_eq!(e.line, position_of(&text, "Implict").0, "{e}");
+    for says in ["Implict", "Explicit", "Implicit"] {
+        assert!(e.to_string().contains(says), "`{e}` should say `{says}`");
     }
 }
 

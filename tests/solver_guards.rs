@@ -5,7 +5,8 @@ use shiftlab::scene::load_str;
 use shiftlab::sim::{RunResult, Simulation};
 
 const JEEP: &str = include_str!("../scenes/jeep_wj_45rfe_1_2.ron");
-const SOLVER: &str = "solver: (duration_s: 6.0, tick_s: 0.001, rtol: 1e-8, atol: 1e-8)";
+const SOLVER: &str =
+    "solver: (method: Implicit, duration_s: 6.0, tick_s: 0.001, rtol: 1e-6, atol: 1e-6)";
 
 /// The default scene with `from` (which must occur exactly once) replaced by `to`.
 fn variant(from: &str, to: &str) -> String {
@@ -116,18 +117,23 @@ fn an_infinite_acceleration_names_the_member_and_the_forces_on_it() {
 
 #[test]
 fn the_run_step_budget_stops_a_run_that_would_go_on_for_ever() {
-    let r = run(&with_solver(", max_steps: 2000"));
+    let r = run(&with_solver(", max_steps: 500"));
     let e = r.error.expect("the budget must stop the run");
-    assert!(e.contains("budget of 2000 integration steps"), "{e}");
+    assert!(e.contains("budget of 500 integration steps"), "{e}");
     assert!(e.contains("solver.max_steps"), "{e}");
     assert!(r.end_time_s < 6.0);
-    assert!(r.stats.steps + r.stats.rejected <= 2000);
+    assert!(r.stats.steps + r.stats.rejected <= 500);
 }
 
 #[test]
 fn a_step_size_underflow_is_reported_with_the_mode() {
-    // A drive shaft stiff beyond any step double precision can take near t = 0.
-    let text = variant("stiffness_Nm_per_rad: 1600", "stiffness_Nm_per_rad: 1e36");
+    // A drive shaft stiff beyond any step double precision can take near t = 0, for the explicit
+    // method (the implicit one is stable on it).
+    let text = variant("stiffness_Nm_per_rad: 1600", "stiffness_Nm_per_rad: 1e36").replacen(
+        "method: Implicit",
+        "method: Explicit",
+        1,
+    );
     let started = std::time::Instant::now();
     let r = run(&text);
     let e = r.error.expect("the step must underflow");
@@ -196,7 +202,8 @@ fn solver_limits_out_of_range_are_scene_errors() {
         };
         assert_eq!(e.field, field, "{e}");
         assert!(e.message.starts_with("expected"), "{e}");
-        assert_eq!(e.line, 7, "{e}");
+        let solver_line = JEEP.lines().position(|l| l.contains(SOLVER)).unwrap() + 1;
+        assert_eq!(e.line, solver_line, "{e}");
     }
     // A run that could never finish in reasonable time: 1e12 ticks.
     let text = variant("duration_s: 6.0", "duration_s: 1e9");

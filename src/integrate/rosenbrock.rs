@@ -53,6 +53,11 @@
 
 use super::dopri::{StepOutcome, Tolerance};
 
+/// W is factored again when the step differs from the one it was factored for by more than these
+/// ratios (see [`Rosenbrock::attempt`]).
+const REFACTOR_BELOW: f64 = 0.8;
+const REFACTOR_ABOVE: f64 = 1.25;
+
 /// Number of stages.
 const S: usize = 4;
 /// Degree of the dense-output polynomials.
@@ -336,7 +341,10 @@ impl Rosenbrock {
         if !self.jac_valid || self.jac_age >= self.max_jacobian_age || stale_after_rejection {
             self.form_jacobian(f, t, y);
         }
-        if self.lu_h != h {
+        // W = I − h̃γJ factored for an h̃ near h stands for I − hγ·(h̃/h)J: for a W-method just
+        // another approximation of the Jacobian, so the factors are kept while h̃/h stays near 1.
+        let ratio = self.lu_h / h;
+        if !(REFACTOR_BELOW..=REFACTOR_ABOVE).contains(&ratio) {
             if !self.factor(h) {
                 // Singular W (or a non-finite Jacobian): a smaller step and a fresh Jacobian.
                 self.lu_h = f64::NAN;

@@ -153,3 +153,49 @@ fn same_scene_same_numbers_bit_for_bit() {
         );
     }
 }
+
+/// The default scene's implicit integration at its tolerance against the explicit method at a
+/// far tighter one: two different methods on the same equations must give the same figures.
+#[test]
+fn implicit_run_agrees_with_a_tight_explicit_run() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_45rfe_1_2.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("solver:"))
+        .unwrap();
+    assert!(line.contains("method: Implicit"), "{line}");
+    let tight = text.replacen(
+        line,
+        "    solver: (method: Explicit, duration_s: 6.0, tick_s: 0.001, rtol: 1e-10, atol: 1e-10),",
+        1,
+    );
+    let run = |text: &str| {
+        let (scene, built) = shiftlab::scene::load_str("jeep.ron", text).unwrap();
+        let r = Simulation::new(&scene, built).unwrap().run();
+        assert!(r.error.is_none(), "{:?}", r.error);
+        (Summary::from_run(&scene, &r), r.stats.steps)
+    };
+    let (implicit, implicit_steps) = run(&text);
+    let (explicit, explicit_steps) = run(&tight);
+    for phase in ["torque_phase", "inertia_phase"] {
+        let (a, b) = (&implicit.phases[phase], &explicit.phases[phase]);
+        assert!(
+            (a.duration_s - b.duration_s).abs() < 2e-5,
+            "{phase}: {a:?} vs {b:?}"
+        );
+        assert!(
+            within(a.clutch_energy_J, b.clutch_energy_J, 1e-4),
+            "{phase}: {a:?} vs {b:?}"
+        );
+        assert!(
+            within(a.jerk_integral_m2_s5, b.jerk_integral_m2_s5, 1e-3),
+            "{phase}: {a:?} vs {b:?}"
+        );
+    }
+    // The point of the implicit method: far fewer steps through the stiff launch.
+    assert!(
+        implicit_steps * 3 < explicit_steps,
+        "{implicit_steps} implicit vs {explicit_steps} explicit steps"
+    );
+}

@@ -263,6 +263,11 @@ pub struct Plant {
     h_ahead: f64,
     /// [`Channels::revision`](crate::plant::Channels::revision) at the start of the last tick.
     seen_revision: u64,
+    /// True when this tick started with the inputs of the tick before (no system set a channel,
+    /// no force element's tick changed it): only then may a step reach beyond the tick. While
+    /// a controller moves its outputs every tick, steps end on the ticks, so that no tick starts
+    /// from a dense output that a later input change would make it leave.
+    inputs_settled: bool,
 }
 
 const SLIP_TOL: f64 = 1e-6;
@@ -435,6 +440,7 @@ impl Plant {
             g_ahead: Vec::new(),
             h_ahead: 0.0,
             seen_revision: 0,
+            inputs_settled: false,
         };
         // Initial speeds must satisfy the rigid couplings; initial part states and lag states.
         plant.mode.project(&mut plant.y[..n]);
@@ -623,6 +629,7 @@ impl Plant {
             f.on_tick(&ctx);
             forces_changed |= f.tick_changed_eval();
         }
+        self.inputs_settled = !channels_set && !forces_changed;
         if self.ahead.is_some() {
             // The inputs were just evaluated at an interpolated state without the rest.
             self.fresh = false;
@@ -717,7 +724,11 @@ impl Plant {
             let wanted = self.h.min(self.opts.max_step_s);
             // Room for a step beyond the tick: up to just before the next breakpoint.
             let room = next_breakpoint.map_or(f64::INFINITY, |b| (b - self.t) * (1.0 - 1e-9));
-            let h = if stop == t_end && wanted > t_end - self.t && room > t_end - self.t {
+            let h = if self.inputs_settled
+                && stop == t_end
+                && wanted > t_end - self.t
+                && room > t_end - self.t
+            {
                 wanted.min(room)
             } else {
                 let h = wanted.min(stop - self.t);

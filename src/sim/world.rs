@@ -338,9 +338,6 @@ impl Simulation {
 
         let mut schedule = Schedule::default();
         schedule.set_executor(SingleThreadedExecutor::new());
-        // No system of the core or its plugins defers work through `Commands`: nothing to apply
-        // at the end of a tick (a plugin that needs it adds `ApplyDeferred` to the schedule).
-        schedule.set_apply_final_deferred(false);
         schedule.configure_sets(
             (
                 TickSet::Messages,

@@ -566,21 +566,30 @@ impl Rosenbrock {
     }
 }
 
-/// Solves (LU) x = b in place, with the row swaps `piv` applied to b first.
+/// Solves (LU) x = b in place, with the row swaps `piv` applied to b first. Both sweeps go by
+/// columns: each pivot's value updates the rows below (above) it, updates that do not wait on one
+/// another as the terms of a row's dot product would.
 fn lu_solve(lu: &[f64], piv: &[usize], x: &mut [f64]) {
     let nc = x.len();
     for (k, &p) in piv.iter().enumerate().take(nc) {
         x.swap(k, p);
     }
-    for r in 1..nc {
-        let row = &lu[r * nc..r * nc + r];
-        let s: f64 = row.iter().zip(&x[..r]).map(|(l, v)| l * v).sum();
-        x[r] -= s;
+    for k in 0..nc {
+        let xk = x[k];
+        if xk != 0.0 {
+            for r in k + 1..nc {
+                x[r] -= lu[r * nc + k] * xk;
+            }
+        }
     }
-    for r in (0..nc).rev() {
-        let row = &lu[r * nc + r + 1..(r + 1) * nc];
-        let s: f64 = row.iter().zip(&x[r + 1..]).map(|(u, v)| u * v).sum();
-        x[r] = (x[r] - s) / lu[r * nc + r];
+    for k in (0..nc).rev() {
+        let xk = x[k] / lu[k * nc + k];
+        x[k] = xk;
+        if xk != 0.0 {
+            for r in 0..k {
+                x[r] -= lu[r * nc + k] * xk;
+            }
+        }
     }
 }
 

@@ -259,6 +259,7 @@ impl Simulation {
             names.extend(["vehicle_speed_m_s", "accel_m_s2", "jerk_m_s3"].map(String::from));
         }
         let mut columns = ControlColumns::default();
+        let has_upshift_controllers = !pending_controllers.is_empty();
         for (entity, spec, on) in pending_controllers {
             let find = |name: &str| {
                 plant.channels.find(name).ok_or_else(|| {
@@ -354,17 +355,19 @@ impl Simulation {
         schedule.add_systems((
             systems::update_messages.in_set(TickSet::Messages),
             systems::read_sensors.in_set(TickSet::Sensors),
-            systems::shift_schedule
-                .run_if(resource_exists::<ShiftState>)
-                .in_set(TickSet::ShiftLogic),
-            systems::upshift_controllers
-                .run_if(any_with_component::<UpshiftControl>)
-                .in_set(TickSet::Control),
             systems::actuators.in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),
             systems::track_phases.in_set(TickSet::Phases),
             systems::measure_and_record.in_set(TickSet::Record),
         ));
+        // Systems for parts the scene may lack are added only when it has them (cheaper per tick
+        // than a run condition that says no 6000 times).
+        if world.contains_resource::<ShiftState>() {
+            schedule.add_systems(systems::shift_schedule.in_set(TickSet::ShiftLogic));
+        }
+        if has_upshift_controllers {
+            schedule.add_systems(systems::upshift_controllers.in_set(TickSet::Control));
+        }
         // Plugin strategies: attach each use, then add each used strategy's systems once.
         let mut uses: Vec<(Target, &crate::scene::schema::PluginSpec, String)> = Vec::new();
         if let Some(tx) = &scene.transmission {

@@ -82,3 +82,106 @@ fn holding_the_same_value_again_keeps_the_step() {
         p.stats().steps
     );
 }
+
+/// Held values behind a first-order lag (an actuator, eq. 4.5): the lag state's slope depends on
+/// the target from the tick it is set, although the channel's value (the lag state) does not jump.
+/// Targets X1 from t1 and X2 from t2 = t1 + one tick (the second set right after a step that ended on
+/// the tick). Closed form of x' = (X − x)/τ, J ω' = x, piece by piece.
+#[test]
+fn a_new_target_behind_a_lag_acts_from_its_tick() {
+    for method in ["Explicit", "Implicit"] {
+        // A tick of 2⁻¹⁰ s: tick times and a step's end add up exactly, so the step that ends on
+        // the first setting's next tick leaves its slope for the second setting's tick to reuse.
+        let text = flywheel(method)
+            .replace(
+                r#"(name: "drive_Nm", initial: 4.0)"#,
+                r#"(name: "drive_Nm", initial: 0.0, lag_s: 0.1)"#,
+            )
+            .replace("tick_s: 0.001", "tick_s: 0.0009765625");
+        let (scene, built) = shiftlab::scene::load_str("flywheel.ron", &text).unwrap();
+        let mut sim = Simulation::new(&scene, built).unwrap();
+        let (tau, inertia) = (0.1, 2.0);
+        let tick_s = 0.0009765625;
+        let pieces = [(50.0 * tick_s, 10.0), (51.0 * tick_s, 20.0)];
+        // From (t0, x0, w0) towards target X: x and ω at t0 + s.
+        let piece = |x0: f64, w0: f64, target: f64, s: f64| {
+            let decay = (-s / tau).exp();
+            let x = target + (x0 - target) * decay;
+            let w = w0 + (target * s + (x0 - target) * tau * (1.0 - decay)) / inertia;
+            (x, w)
+        };
+        let exact = |t: f64| {
+            if t <= pieces[0].0 {
+                return 1.0;
+            }
+            let (t1, x1) = pieces[0];
+            let (t2, x2) = pieces[1];
+            if t <= t2 {
+                return piece(0.0, 1.0, x1, t - t1).1;
+            }
+            let (x_at_t2, w_at_t2) = piece(0.0, 1.0, x1, t2 - t1);
+            piece(x_at_t2, w_at_t2, x2, t - t2).1
+        };
+        for tick in 1..=300 {
+            for (k, &(_, target)) in [51, 52].iter().zip(&pieces) {
+                if tick == *k {
+                    let mut plant = sim.world.resource_mut::<PlantRes>();
+                    let id = plant.0.channels.find("drive_Nm").unwrap();
+                    plant.0.channels.set_held(id, target);
+                }
+            }
+            sim.tick();
+            let p = &sim.world.resource::<PlantRes>().0;
+            let (t, w) = (p.time(), p.speeds()[0]);
+            assert!(
+                (w - exact(t)).abs() < 1e-7,
+                "{method}: at t = {t} s the speed is {w}, exact {}",
+                exact(t)
+            );
+        }
+    }
+}
+
+/// The closed loop with a lagged pressure channel and a noisy sensor moves the lag's target every
+/// tick. Both methods, at their tolerances, must give the same shift. (A stale slope of the lag
+/// state after a new target once cost the implicit method 2.5 ms of torque phase here.)
+#[test]
+fn lag_and_noise_closed_loop_agrees_across_methods() {
+    use shiftlab::output::Summary;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes/jeep_wj_45rfe_1_2_closed_loop_actuator_noise.ron");
+    let text = std::fs::read_to_string(path).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("solver:"))
+        .unwrap();
+    let run = |solver: &str| {
+        let text = text.replacen(line, solver, 1);
+        let (scene, built) = shiftlab::scene::load_str("noise.ron", &text).unwrap();
+        let r = Simulation::new(&scene, built)
+            .unwrap()
+            .without_trace()
+            .run();
+        assert!(r.error.is_none(), "{:?}", r.error);
+        Summary::from_run(&scene, &r)
+    };
+    let explicit =
+        run("solver: (method: Explicit, duration_s: 6.0, tick_s: 0.001, rtol: 1e-9, atol: 1e-9),");
+    let implicit =
+        run("solver: (method: Implicit, duration_s: 6.0, tick_s: 0.001, rtol: 1e-6, atol: 1e-6),");
+    for phase in ["torque_phase", "inertia_phase"] {
+        let (a, b) = (&implicit.phases[phase], &explicit.phases[phase]);
+        assert!(
+            (a.duration_s - b.duration_s).abs() < 2e-5,
+            "{phase}: {} s implicit vs {} s explicit",
+            a.duration_s,
+            b.duration_s
+        );
+        assert!(
+            ((a.clutch_energy_J - b.clutch_energy_J) / b.clutch_energy_J).abs() < 1e-4,
+            "{phase}: {} J vs {} J",
+            a.clutch_energy_J,
+            b.clutch_energy_J
+        );
+    }
+}

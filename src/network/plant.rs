@@ -638,7 +638,9 @@ impl Plant {
             }
             self.ahead = None;
         }
-        if changed || forces_changed {
+        // A lagged channel's input is its lag state, so a new held value there (the lag's target)
+        // does not show in `changed`, but the lag state's slope depends on it.
+        if changed || forces_changed || channels_set {
             self.fresh = false;
         }
         self.solver.invalidate();

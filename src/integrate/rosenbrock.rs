@@ -246,6 +246,8 @@ pub struct Rosenbrock {
     jac_t: f64,
     /// LU factors of W = I − hγJ (row-major, unit lower triangle implied) and row swaps.
     lu: Vec<f64>,
+    /// The same factors column by column (column-major), for the solves' contiguous sweeps.
+    lu_columns: Vec<f64>,
     piv: Vec<usize>,
     /// Step size the factors are for; NaN when there are none.
     lu_h: f64,
@@ -282,6 +284,7 @@ impl Rosenbrock {
             jac_age: 0,
             jac_t: f64::NAN,
             lu: vec![0.0; nc * nc],
+            lu_columns: vec![0.0; nc * nc],
             piv: vec![0; nc],
             lu_h: f64::NAN,
             rejected_last: false,
@@ -390,7 +393,7 @@ impl Rosenbrock {
                 }
             }
             // Controlled block: solve with W; the quadratures have W = I.
-            lu_solve(&self.lu, &self.piv, &mut ui[..nc]);
+            lu_solve(&self.lu_columns, &self.piv, &mut ui[..nc]);
         }
 
         let y_new = &mut self.y_new[..n];
@@ -515,6 +518,11 @@ impl Rosenbrock {
                 }
             }
         }
+        for r in 0..nc {
+            for c in 0..nc {
+                self.lu_columns[c * nc + r] = lu[r * nc + c];
+            }
+        }
         // A finite Jacobian can still give non-finite factors (overflow).
         lu.iter().all(|v| v.is_finite())
     }
@@ -566,9 +574,10 @@ impl Rosenbrock {
     }
 }
 
-/// Solves (LU) x = b in place, with the row swaps `piv` applied to b first. Both sweeps go by
-/// columns: each pivot's value updates the rows below (above) it, updates that do not wait on one
-/// another as the terms of a row's dot product would.
+/// Solves (LU) x = b in place, with the row swaps `piv` applied to b first; `lu` holds the factors
+/// column by column. Both sweeps go by columns: each pivot's value updates the rows below (above)
+/// it with one contiguous multiply-subtract, updates that do not wait on one another as the terms
+/// of a row's dot product would.
 fn lu_solve(lu: &[f64], piv: &[usize], x: &mut [f64]) {
     let nc = x.len();
     for (k, &p) in piv.iter().enumerate().take(nc) {
@@ -577,8 +586,9 @@ fn lu_solve(lu: &[f64], piv: &[usize], x: &mut [f64]) {
     for k in 0..nc {
         let xk = x[k];
         if xk != 0.0 {
-            for r in k + 1..nc {
-                x[r] -= lu[r * nc + k] * xk;
+            let column = &lu[k * nc + k + 1..(k + 1) * nc];
+            for (xr, &l) in x[k + 1..].iter_mut().zip(column) {
+                *xr -= l * xk;
             }
         }
     }
@@ -586,8 +596,9 @@ fn lu_solve(lu: &[f64], piv: &[usize], x: &mut [f64]) {
         let xk = x[k] / lu[k * nc + k];
         x[k] = xk;
         if xk != 0.0 {
-            for r in 0..k {
-                x[r] -= lu[r * nc + k] * xk;
+            let column = &lu[k * nc..k * nc + k];
+            for (xr, &u) in x[..k].iter_mut().zip(column) {
+                *xr -= u * xk;
             }
         }
     }

@@ -14,12 +14,17 @@ pub struct PhaseInterval {
     pub end_s: f64,
 }
 
-/// Column-major table of samples. The first column is always `time_s`; every row also carries the
-/// name of the shift phase the transmission was in at that sample.
+/// Table of samples. The first column is always `time_s`; every row also carries the name of the
+/// shift phase the transmission was in at that sample. Rows are stored as they are recorded, one
+/// after the other (one copy per tick, and the order the CSV is written in); the column views that
+/// plots and tests read are built on first use.
 #[derive(Debug, Clone, Default)]
 pub struct Trace {
     names: Vec<String>,
-    columns: Vec<Vec<f64>>,
+    /// Samples row by row, `names.len()` values per row.
+    rows: Vec<f64>,
+    /// Column views of `rows`, built when first asked for (and dropped when a row is added).
+    columns: std::sync::OnceLock<Vec<Vec<f64>>>,
     phase_names: Vec<String>,
     phase_of_row: Vec<u16>,
 }
@@ -30,10 +35,10 @@ impl Trace {
         if names.first().map(String::as_str) != Some("time_s") {
             names.insert(0, "time_s".to_string());
         }
-        let columns = vec![Vec::new(); names.len()];
         Trace {
             names,
-            columns,
+            rows: Vec::new(),
+            columns: std::sync::OnceLock::new(),
             phase_names: Vec::new(),
             phase_of_row: Vec::new(),
         }
@@ -41,18 +46,15 @@ impl Trace {
 
     /// Makes room for `rows` more rows, so that recording them allocates nothing.
     pub fn reserve(&mut self, rows: usize) {
-        for column in &mut self.columns {
-            column.reserve(rows);
-        }
+        self.rows.reserve(rows * self.names.len());
         self.phase_of_row.reserve(rows);
     }
 
     /// Appends one row. `values` must hold one value per column, `time_s` first.
     pub fn push_row(&mut self, values: &[f64], phase: &str) {
-        debug_assert_eq!(values.len(), self.columns.len());
-        for (column, v) in self.columns.iter_mut().zip(values) {
-            column.push(*v);
-        }
+        debug_assert_eq!(values.len(), self.names.len());
+        self.columns.take();
+        self.rows.extend_from_slice(values);
         // Most rows are in the phase of the row before.
         let index = match self.phase_of_row.last() {
             Some(&last) if self.phase_names[last as usize] == phase => last as usize,
@@ -87,12 +89,28 @@ impl Trace {
         self.names
             .iter()
             .position(|n| n == name)
-            .map(|i| self.columns[i].as_slice())
+            .map(|i| self.columns()[i].as_slice())
+    }
+
+    /// The column views (built from the rows on first use).
+    fn columns(&self) -> &[Vec<f64>] {
+        self.columns.get_or_init(|| {
+            let width = self.names.len();
+            (0..width)
+                .map(|c| self.rows.iter().skip(c).step_by(width).copied().collect())
+                .collect()
+        })
+    }
+
+    /// Row `row`'s values, `time_s` first.
+    fn row(&self, row: usize) -> &[f64] {
+        let width = self.names.len();
+        &self.rows[row * width..(row + 1) * width]
     }
 
     /// Sample times, s.
     pub fn time(&self) -> &[f64] {
-        &self.columns[0]
+        &self.columns()[0]
     }
 
     /// Phase name of row `row`.
@@ -112,9 +130,10 @@ impl Trace {
         }
         writeln!(out)?;
         for row in 0..self.len() {
-            write!(out, "{},{}", self.columns[0][row], self.phase(row))?;
-            for column in &self.columns[1..] {
-                write!(out, ",{}", column[row])?;
+            let values = self.row(row);
+            write!(out, "{},{}", values[0], self.phase(row))?;
+            for v in &values[1..] {
+                write!(out, ",{v}")?;
             }
             writeln!(out)?;
         }

@@ -28,3 +28,27 @@ fn single_outputs_match_the_full_list() {
         }
     }
 }
+
+/// The outputs the evaluation at a tick's state writes on the way (shared work of a part's torque
+/// and its outputs) are bit for bit what observing each part anew gives, at every tick of the
+/// default scene (launch, shift, second gear) and of the closed loop.
+#[test]
+fn outputs_shared_with_the_evaluation_equal_fresh_observations() {
+    for source in [
+        include_str!("../scenes/jeep_wj_45rfe_1_2.ron"),
+        include_str!("../scenes/jeep_wj_45rfe_1_2_closed_loop.ron"),
+    ] {
+        let (scene, built) = shiftlab::scene::load_str("scene.ron", source).expect("scene loads");
+        let mut sim = Simulation::new(&scene, built).expect("world builds");
+        for _ in 0..4000 {
+            sim.tick();
+            let mut plant = sim.world.resource_mut::<PlantRes>();
+            let probe = plant.0.probe();
+            let (mut shared, mut fresh) = (Vec::new(), Vec::new());
+            probe.outputs(&mut shared);
+            probe.observed_outputs(&mut fresh);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&shared), bits(&fresh), "{}", scene.name);
+        }
+    }
+}

@@ -188,6 +188,10 @@ struct Scratch {
     previous_inputs: Vec<f64>,
     accel: Vec<f64>,
     rhs_evals: u64,
+    /// Force-element outputs (see [`Plant::output_names`]) of the evaluation numbered
+    /// `outputs_of_eval`, written by the evaluation at the current state.
+    force_outputs: Vec<f64>,
+    outputs_of_eval: u64,
 }
 
 /// Counters of the work done, for benchmarks and reports.
@@ -300,9 +304,17 @@ macro_rules! rhs {
 }
 
 impl Rhs<'_> {
-    /// Inputs and applied torques (without the mode's friction torques go in `tau_base`).
+    /// Inputs and applied torques (without the mode's friction torques go in `tau_base`); with
+    /// `outputs`, also the force elements' outputs (in the order of [`Plant::output_names`]).
     #[inline]
-    fn forces(&self, s: &mut Scratch, t: f64, y: &[f64], dy: &mut [f64]) {
+    fn forces(
+        &self,
+        s: &mut Scratch,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+        mut outputs: Option<&mut Vec<f64>>,
+    ) {
         let l = self.layout;
         let n = l.n_members;
         let ts = t.min(self.signal_cap);
@@ -322,10 +334,20 @@ impl Rhs<'_> {
             omega,
             inputs: &s.inputs,
         };
+        if let Some(out) = outputs.as_deref_mut() {
+            out.clear();
+        }
         for (i, f) in self.net.forces.iter().enumerate() {
             let r = l.force_states[i].clone();
             let (state, dstate) = (&y[r.clone()], &mut dy[r]);
-            let p = f.eval(&ctx, state, &mut s.tau, dstate);
+            let p = match outputs.as_deref_mut() {
+                Some(out) => {
+                    let start = out.len();
+                    out.resize(start + l.output_counts[i], 0.0);
+                    f.eval_observed(&ctx, state, &mut s.tau, dstate, &mut out[start..])
+                }
+                None => f.eval(&ctx, state, &mut s.tau, dstate),
+            };
             source += p.source_w;
             dy[l.force_loss_q + i] = p.loss_w;
         }
@@ -349,7 +371,18 @@ impl Rhs<'_> {
     #[inline]
     fn eval(&self, s: &mut Scratch, t: f64, y: &[f64], dy: &mut [f64]) {
         s.rhs_evals += 1;
-        self.forces(s, t, y, dy);
+        self.forces(s, t, y, dy, None);
+        self.mode
+            .accelerations(&s.tau, &mut dy[..self.layout.n_members]);
+    }
+
+    /// [`Rhs::eval`] that also keeps the force elements' outputs in the scratch.
+    fn eval_observed(&self, s: &mut Scratch, t: f64, y: &[f64], dy: &mut [f64]) {
+        s.rhs_evals += 1;
+        let mut outputs = std::mem::take(&mut s.force_outputs);
+        self.forces(s, t, y, dy, Some(&mut outputs));
+        s.force_outputs = outputs;
+        s.outputs_of_eval = s.rhs_evals;
         self.mode
             .accelerations(&s.tau, &mut dy[..self.layout.n_members]);
     }
@@ -403,6 +436,8 @@ impl Plant {
             previous_inputs: vec![0.0; channels.len()],
             accel: vec![0.0; n],
             rhs_evals: 0,
+            force_outputs: Vec::new(),
+            outputs_of_eval: u64::MAX,
         };
         let mode = Arc::new(ModeMatrices::new(&net, 0));
         let mut cache = HashMap::new();
@@ -570,7 +605,8 @@ impl Plant {
             return;
         }
         let rhs = rhs!(self, f64::INFINITY);
-        rhs.eval(&mut self.scratch, self.t, &self.y, &mut self.slope);
+        // The evaluation at the current state is the one the recorder reads: keep the outputs.
+        rhs.eval_observed(&mut self.scratch, self.t, &self.y, &mut self.slope);
         let n = self.layout.n_members;
         self.scratch.accel.copy_from_slice(&self.slope[..n]);
         self.fresh = true;
@@ -1344,6 +1380,25 @@ impl Probe<'_> {
     /// Writes the outputs named by [`Plant::output_names`].
     pub fn outputs(&self, out: &mut Vec<f64>) {
         let p = self.plant;
+        if p.fresh && p.scratch.outputs_of_eval == p.scratch.rhs_evals {
+            // The evaluation at this state wrote the force elements' outputs already.
+            out.extend_from_slice(&p.scratch.force_outputs);
+        } else {
+            self.observe_forces(out);
+        }
+        self.friction_outputs(out);
+    }
+
+    /// [`Probe::outputs`] with every force element observed anew (what the shared evaluation
+    /// must agree with; for tests).
+    #[doc(hidden)]
+    pub fn observed_outputs(&self, out: &mut Vec<f64>) {
+        self.observe_forces(out);
+        self.friction_outputs(out);
+    }
+
+    fn observe_forces(&self, out: &mut Vec<f64>) {
+        let p = self.plant;
         let n = p.layout.n_members;
         let ctx = EvalCtx {
             t: p.t,
@@ -1360,6 +1415,10 @@ impl Probe<'_> {
                 &mut out[start..],
             );
         }
+    }
+
+    fn friction_outputs(&self, out: &mut Vec<f64>) {
+        let p = self.plant;
         for (i, f) in p.net.frictions.iter().enumerate() {
             out.push(self.friction_torque(i));
             out.push(f.slip(p.speeds()));

@@ -100,6 +100,26 @@ impl ForceElement for TorqueConverter {
         out[0] = t_p;
         out[1] = t_t;
     }
+
+    fn eval_observed(
+        &self,
+        ctx: &EvalCtx,
+        _state: &[f64],
+        tau: &mut [f64],
+        _dstate: &mut [f64],
+        out: &mut [f64],
+    ) -> Power {
+        let (w_p, w_t) = (ctx.omega[self.pump], ctx.omega[self.turbine]);
+        let (t_p, t_t) = self.torques(w_p, w_t);
+        tau[self.pump] -= t_p;
+        tau[self.turbine] += t_t;
+        out[0] = t_p;
+        out[1] = t_t;
+        Power {
+            source_w: 0.0,
+            loss_w: t_p * w_p - t_t * w_t,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -121,6 +121,40 @@ impl Engine {
         self.indicated_target(self.effective_throttle(state), ctx.omega[self.member])
     }
 
+    /// The engine at the current state: adds its net torque (indicated, eq. 3.2, less
+    /// friction) to `tau` and writes the torque lag's rate; returns the power and the net torque,
+    /// N·m (the `engine_torque_Nm` output).
+    #[inline]
+    fn eval_torque(
+        &self,
+        ctx: &EvalCtx,
+        state: &[f64],
+        tau: &mut [f64],
+        dstate: &mut [f64],
+    ) -> (Power, f64) {
+        let w = ctx.omega[self.member];
+        if self.torque_lag_s > 0.0 {
+            dstate[0] = (self.delayed_throttle - state[0]) / self.torque_lag_s;
+        }
+        // One friction lookup serves both the map (full load + friction) and the brake torque.
+        let fr = self.friction.eval(w.abs());
+        let wp = w.max(0.0);
+        let f = self.part_load.eval(self.effective_throttle(state), wp);
+        let fr_map = if wp == w.abs() {
+            fr
+        } else {
+            self.friction.eval(wp)
+        };
+        let indicated = f * (self.full_load.eval(wp) + fr_map) * (1.0 - self.spark_cut(ctx));
+        let friction = fr * w.signum();
+        tau[self.member] += indicated - friction;
+        let power = Power {
+            source_w: indicated * w,
+            loss_w: friction * w,
+        };
+        (power, indicated - friction)
+    }
+
     fn throttle_command(&self, ctx: &EvalCtx) -> f64 {
         let reduction = self
             .throttle_reduction
@@ -162,26 +196,21 @@ impl ForceElement for Engine {
 
     #[inline]
     fn eval(&self, ctx: &EvalCtx, state: &[f64], tau: &mut [f64], dstate: &mut [f64]) -> Power {
-        let w = ctx.omega[self.member];
-        if self.torque_lag_s > 0.0 {
-            dstate[0] = (self.delayed_throttle - state[0]) / self.torque_lag_s;
-        }
-        // One friction lookup serves both the map (full load + friction) and the brake torque.
-        let fr = self.friction.eval(w.abs());
-        let wp = w.max(0.0);
-        let f = self.part_load.eval(self.effective_throttle(state), wp);
-        let fr_map = if wp == w.abs() {
-            fr
-        } else {
-            self.friction.eval(wp)
-        };
-        let indicated = f * (self.full_load.eval(wp) + fr_map) * (1.0 - self.spark_cut(ctx));
-        let friction = fr * w.signum();
-        tau[self.member] += indicated - friction;
-        Power {
-            source_w: indicated * w,
-            loss_w: friction * w,
-        }
+        self.eval_torque(ctx, state, tau, dstate).0
+    }
+
+    fn eval_observed(
+        &self,
+        ctx: &EvalCtx,
+        state: &[f64],
+        tau: &mut [f64],
+        dstate: &mut [f64],
+        out: &mut [f64],
+    ) -> Power {
+        let (power, torque) = self.eval_torque(ctx, state, tau, dstate);
+        out[0] = torque;
+        out[1] = self.effective_throttle(state);
+        power
     }
 
     fn on_tick(&mut self, ctx: &EvalCtx) {

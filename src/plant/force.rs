@@ -78,4 +78,20 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
 
     /// Writes the reported quantities, in the order of `output_names`.
     fn observe(&self, _ctx: &EvalCtx, _state: &[f64], _out: &mut [f64]) {}
+
+    /// [`eval`](ForceElement::eval) and [`observe`](ForceElement::observe) at once, for the
+    /// evaluation at a tick's state that the recorder reads; a part whose outputs share work with
+    /// its torques (a map lookup) computes that work once. Must write what the two would.
+    fn eval_observed(
+        &self,
+        ctx: &EvalCtx,
+        state: &[f64],
+        tau: &mut [f64],
+        dstate: &mut [f64],
+        out: &mut [f64],
+    ) -> Power {
+        let power = self.eval(ctx, state, tau, dstate);
+        self.observe(ctx, state, out);
+        power
+    }
 }

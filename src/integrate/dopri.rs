@@ -2,6 +2,8 @@
 //! (Solving ODEs I, sec. II.5 and II.6). The first `n_controlled` components are under error
 //! control; the rest (energy quadratures) are integrated with the same stages but not controlled.
 
+use super::step_control::{rms_error, step_factor};
+
 /// Error tolerances: a component's error is scaled by `atol + rtol·|y|`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerance {
@@ -187,23 +189,9 @@ impl Dopri5 {
         for &q in squares.iter() {
             sum += q;
         }
-        let error = if self.n_controlled > 0 {
-            (sum / self.n_controlled as f64).sqrt()
-        } else {
-            0.0
-        };
-        let error = if error.is_finite() {
-            error
-        } else {
-            f64::INFINITY
-        };
-        // Elementary controller with safety factor 0.9, growth limited to [0.2, 5].
-        let factor = if error == 0.0 {
-            5.0
-        } else {
-            (0.9 * error.powf(-0.2)).clamp(0.2, 5.0)
-        };
-        let factor = if error > 1.0 { factor.min(1.0) } else { factor };
+        let error = rms_error(sum, self.n_controlled);
+        // The embedded estimate is of order 4: exponent −1/5.
+        let factor = step_factor(error, -0.2, false);
         self.t0 = t;
         self.h = h;
         StepOutcome {

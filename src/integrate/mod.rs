@@ -5,6 +5,7 @@
 pub mod dopri;
 pub mod roots;
 pub mod rosenbrock;
+pub mod step_control;
 pub mod stepper;
 
 pub use dopri::{Dopri5, StepOutcome, Tolerance};

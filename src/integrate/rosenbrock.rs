@@ -52,6 +52,7 @@
 #![allow(clippy::excessive_precision)]
 
 use super::dopri::{StepOutcome, Tolerance};
+use super::step_control::{rms_error, step_factor};
 
 /// W is factored again when the step differs from the one it was factored for by more than these
 /// ratios (see [`Rosenbrock::attempt`]).
@@ -416,28 +417,10 @@ impl Rosenbrock {
             let scale = atol + rtol * y[i].abs().max(y_new[i].abs());
             sum += (e / scale) * (e / scale);
         }
-        let error = if nc > 0 {
-            (sum / nc as f64).sqrt()
-        } else {
-            0.0
-        };
-        let error = if error.is_finite() {
-            error
-        } else {
-            f64::INFINITY
-        };
-        // Elementary controller for the embedded order 2 (exponent 1/3), limited to [0.2, 5]; no
-        // growth on a rejection nor on the step right after one.
-        let factor = if error == 0.0 {
-            5.0
-        } else {
-            (0.9 * error.powf(-1.0 / 3.0)).clamp(0.2, 5.0)
-        };
-        let factor = if error > 1.0 || after_rejection {
-            factor.min(1.0)
-        } else {
-            factor
-        };
+        let error = rms_error(sum, nc);
+        // The embedded estimate is of order 2 (exponent −1/3); no growth on a rejection nor on the
+        // step right after one.
+        let factor = step_factor(error, -1.0 / 3.0, after_rejection);
         self.rejected_last = error > 1.0;
         StepOutcome {
             error,

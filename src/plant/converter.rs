@@ -61,6 +61,21 @@ impl TorqueConverter {
             (-p, -t)
         }
     }
+
+    /// Applies the pump's absorbed and the turbine's delivered torque (eqs 2.1–2.2) to `tau`;
+    /// returns the power lost in the fluid and the two torques, N·m.
+    #[inline]
+    fn apply(&self, ctx: &EvalCtx, tau: &mut [f64]) -> (Power, [f64; 2]) {
+        let (w_p, w_t) = (ctx.omega[self.pump], ctx.omega[self.turbine]);
+        let (t_p, t_t) = self.torques(w_p, w_t);
+        tau[self.pump] -= t_p;
+        tau[self.turbine] += t_t;
+        let power = Power {
+            source_w: 0.0,
+            loss_w: t_p * w_p - t_t * w_t,
+        };
+        (power, [t_p, t_t])
+    }
 }
 
 impl ForceElement for TorqueConverter {
@@ -78,14 +93,7 @@ impl ForceElement for TorqueConverter {
 
     #[inline]
     fn eval(&self, ctx: &EvalCtx, _state: &[f64], tau: &mut [f64], _dstate: &mut [f64]) -> Power {
-        let (w_p, w_t) = (ctx.omega[self.pump], ctx.omega[self.turbine]);
-        let (t_p, t_t) = self.torques(w_p, w_t);
-        tau[self.pump] -= t_p;
-        tau[self.turbine] += t_t;
-        Power {
-            source_w: 0.0,
-            loss_w: t_p * w_p - t_t * w_t,
-        }
+        self.apply(ctx, tau).0
     }
 
     fn output_names(&self) -> Vec<String> {
@@ -109,16 +117,9 @@ impl ForceElement for TorqueConverter {
         _dstate: &mut [f64],
         out: &mut [f64],
     ) -> Power {
-        let (w_p, w_t) = (ctx.omega[self.pump], ctx.omega[self.turbine]);
-        let (t_p, t_t) = self.torques(w_p, w_t);
-        tau[self.pump] -= t_p;
-        tau[self.turbine] += t_t;
-        out[0] = t_p;
-        out[1] = t_t;
-        Power {
-            source_w: 0.0,
-            loss_w: t_p * w_p - t_t * w_t,
-        }
+        let (power, torques) = self.apply(ctx, tau);
+        [out[0], out[1]] = torques;
+        power
     }
 }
 

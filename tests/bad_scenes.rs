@@ -433,7 +433,7 @@ fn tolerances_and_tick_out_of_range() {
 
 #[test]
 fn unknown_integration_method() {
-    let text = variant("method: Auto", "method: Implict");
+    let text = variant("method: Implicit", "method: Implict");
     let e = error_of(&text);
     assert_eq!(e.line, position_of(&text, "Implict").0, "{e}");
     for says in ["Implict", "Explicit", "Implicit"] {

@@ -154,9 +154,8 @@ fn same_scene_same_numbers_bit_for_bit() {
     }
 }
 
-/// The default scene's integration (implicit through the stiff launch, then explicit) at its
-/// tolerance against the explicit method alone at a far tighter one, and the implicit method alone
-/// at the scene's tolerance: different methods on the same equations must give the same figures.
+/// The default scene's implicit integration at its tolerance against the explicit method at a
+/// far tighter one: two different methods on the same equations must give the same figures.
 #[test]
 fn implicit_run_agrees_with_a_tight_explicit_run() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_45rfe_1_2.ron");
@@ -165,7 +164,7 @@ fn implicit_run_agrees_with_a_tight_explicit_run() {
         .lines()
         .find(|l| l.trim_start().starts_with("solver:"))
         .unwrap();
-    assert!(line.contains("method: Auto"), "{line}");
+    assert!(line.contains("method: Implicit"), "{line}");
     let tight = text.replacen(
         line,
         "    solver: (method: Explicit, duration_s: 6.0, tick_s: 0.001, rtol: 1e-10, atol: 1e-10),",
@@ -177,19 +176,10 @@ fn implicit_run_agrees_with_a_tight_explicit_run() {
         assert!(r.error.is_none(), "{:?}", r.error);
         (Summary::from_run(&scene, &r), r.stats.steps)
     };
-    let implicit_only = text.replacen(
-        line,
-        &line.replacen("method: Auto", "method: Implicit", 1),
-        1,
-    );
-    let (auto, auto_steps) = run(&text);
-    let (implicit, implicit_steps) = run(&implicit_only);
+    let (implicit, implicit_steps) = run(&text);
     let (explicit, explicit_steps) = run(&tight);
-    for (phase, a) in ["torque_phase", "inertia_phase"]
-        .into_iter()
-        .flat_map(|p| [(p, &auto.phases[p]), (p, &implicit.phases[p])])
-    {
-        let b = &explicit.phases[phase];
+    for phase in ["torque_phase", "inertia_phase"] {
+        let (a, b) = (&implicit.phases[phase], &explicit.phases[phase]);
         assert!(
             (a.duration_s - b.duration_s).abs() < 2e-5,
             "{phase}: {a:?} vs {b:?}"
@@ -205,7 +195,7 @@ fn implicit_run_agrees_with_a_tight_explicit_run() {
     }
     // The point of the implicit method: far fewer steps through the stiff launch.
     assert!(
-        implicit_steps * 3 < explicit_steps && auto_steps * 3 < explicit_steps,
-        "{auto_steps} auto and {implicit_steps} implicit vs {explicit_steps} explicit steps"
+        implicit_steps * 3 < explicit_steps,
+        "{implicit_steps} implicit vs {explicit_steps} explicit steps"
     );
 }

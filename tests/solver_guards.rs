@@ -6,7 +6,7 @@ use shiftlab::sim::{RunResult, Simulation};
 
 const JEEP: &str = include_str!("../scenes/jeep_wj_45rfe_1_2.ron");
 const SOLVER: &str =
-    "solver: (method: Auto, duration_s: 6.0, tick_s: 0.001, rtol: 1e-6, atol: 1e-6)";
+    "solver: (method: Implicit, duration_s: 6.0, tick_s: 0.001, rtol: 1e-6, atol: 1e-6)";
 
 /// The default scene with `from` (which must occur exactly once) replaced by `to`.
 fn variant(from: &str, to: &str) -> String {
@@ -130,7 +130,7 @@ fn a_step_size_underflow_is_reported_with_the_mode() {
     // A drive shaft stiff beyond any step double precision can take near t = 0, for the explicit
     // method (the implicit one is stable on it).
     let text = variant("stiffness_Nm_per_rad: 1600", "stiffness_Nm_per_rad: 1e36").replacen(
-        "method: Auto",
+        "method: Implicit",
         "method: Explicit",
         1,
     );

@@ -20,7 +20,7 @@ fn flywheel(method: &str) -> String {
 
 #[test]
 fn a_held_input_set_at_a_tick_acts_from_that_tick_on() {
-    for method in ["Explicit", "Implicit", "Auto"] {
+    for method in ["Explicit", "Implicit"] {
         let text = flywheel(method);
         let (scene, built) = shiftlab::scene::load_str("flywheel.ron", &text).unwrap();
         let mut sim = Simulation::new(&scene, built).unwrap();
@@ -89,7 +89,7 @@ fn holding_the_same_value_again_keeps_the_step() {
 /// the tick). Closed form of x' = (X − x)/τ, J ω' = x, piece by piece.
 #[test]
 fn a_new_target_behind_a_lag_acts_from_its_tick() {
-    for method in ["Explicit", "Implicit", "Auto"] {
+    for method in ["Explicit", "Implicit"] {
         // A tick of 2⁻¹⁰ s: tick times and a step's end add up exactly, so the step that ends on
         // the first setting's next tick leaves its slope for the second setting's tick to reuse.
         let text = flywheel(method)

@@ -546,29 +546,6 @@ impl Rosenbrock {
         (self.t0, self.h)
     }
 
-    /// The maximum absolute row sum of the Jacobian in use, 1/s: a bound on the magnitude of the
-    /// plant's eigenvalues (None before the first Jacobian or after it was dropped).
-    pub fn jacobian_norm(&self) -> Option<f64> {
-        if !self.jac_valid {
-            return None;
-        }
-        let nc = self.n_controlled;
-        if nc == 0 {
-            return Some(0.0);
-        }
-        Some(
-            self.jac
-                .chunks(nc)
-                .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max),
-        )
-    }
-
-    /// The slope at the next step's start, if it is known (set, or left by the last step).
-    pub fn first_slope(&self) -> Option<&[f64]> {
-        self.k1_valid.then_some(&self.k1[..])
-    }
-
     /// Number of Jacobians formed (each costs `n_controlled` evaluations of f).
     pub fn jacobian_evals(&self) -> u64 {
         self.jacobian_evals

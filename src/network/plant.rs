@@ -760,7 +760,6 @@ impl Plant {
                 cap = b - 1e-12 * b.abs().max(1.0);
             }
             let wanted = self.h.min(self.opts.max_step_s);
-            self.solver.settle_method(wanted);
             // Room for a step beyond the tick: up to just before the next breakpoint.
             let room = next_breakpoint.map_or(f64::INFINITY, |b| (b - self.t) * (1.0 - 1e-9));
             let h = if self.inputs_settled

@@ -669,7 +669,7 @@ impl Plant {
         if self.ahead.is_some() {
             // The inputs were just evaluated at an interpolated state without the rest.
             self.fresh = false;
-            if !channels_set && !forces_changed {
+            if self.inputs_settled {
                 return Vec::new();
             }
             self.ahead = None;
@@ -692,9 +692,9 @@ impl Plant {
 
     /// Moves to the end of the step that reached beyond the last tick, to step on from there.
     fn commit_ahead(&mut self) {
-        self.ahead = None;
+        let Some(end) = self.ahead.take() else { return };
         self.y.copy_from_slice(&self.y_ahead);
-        self.t = self.solver.last_step().0 + self.solver.last_step().1;
+        self.t = end;
         std::mem::swap(&mut self.g_start, &mut self.g_ahead);
         self.h = self.h_ahead;
         // The solver still holds the slope at the step's end (first same as last); the scratch

@@ -333,7 +333,7 @@ impl Builder<'_> {
                     rtol: solver.rtol,
                     atol: solver.atol,
                 },
-                max_step_s: solver.max_step_s.max(solver.tick_s),
+                max_step_s: solver.max_step_s,
                 method: solver.method,
                 max_speed: solver.max_speed_rad_s,
                 max_steps_total: solver.max_steps,

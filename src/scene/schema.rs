@@ -82,8 +82,9 @@ pub struct SolverSpec {
     /// Record every this many ticks in the trace.
     #[serde(default = "default_one")]
     pub record_every: usize,
-    /// Largest integration step, s (at least the tick). Steps run on across ticks while no
-    /// system changes an input; the state at each tick comes from the step's dense output.
+    /// Largest integration step, s. Steps run on across ticks while no system changes an input;
+    /// the state at each tick comes from the step's dense output. Below the tick, it caps the
+    /// steps within each tick.
     #[serde(default = "default_max_step")]
     pub max_step_s: f64,
     /// A member speed beyond ± this is a runaway and stops the run, rad/s (m/s for a body).

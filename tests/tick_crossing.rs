@@ -55,11 +55,6 @@ fn a_held_input_set_at_a_tick_acts_from_that_tick_on() {
                 assert!(steps <= 10, "{method}: {steps} steps for 100 ticks");
             }
         }
-        // Setting the same value again is no change: stepping goes on across ticks.
-        let steps_before = sim.world.resource::<PlantRes>().0.stats().steps;
-        let result = sim.run();
-        assert!(result.error.is_none(), "{:?}", result.error);
-        assert!(result.stats.steps >= steps_before);
     }
 }
 
@@ -85,8 +80,10 @@ fn holding_the_same_value_again_keeps_the_step() {
 
 /// Held values behind a first-order lag (an actuator, eq. 4.5): the lag state's slope depends on
 /// the target from the tick it is set, although the channel's value (the lag state) does not jump.
-/// Targets X1 from t1 and X2 from t2 = t1 + one tick (the second set right after a step that ended on
-/// the tick). Closed form of x' = (X − x)/τ, J ω' = x, piece by piece.
+/// Targets X1 from t1 and X2 from t2 = t1 + one tick, the second set right after a step that ended
+/// on the tick; closed form of x' = (X − x)/τ, J ω' = x, piece by piece. (The error control mends
+/// a stale first slope here within tolerance; the lag-and-noise test below is the one that caught
+/// it, on a controller that moves the target every tick.)
 #[test]
 fn a_new_target_behind_a_lag_acts_from_its_tick() {
     for method in ["Explicit", "Implicit"] {

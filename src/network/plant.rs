@@ -184,8 +184,6 @@ struct Scratch {
     tau: Vec<f64>,
     tau_base: Vec<f64>,
     inputs: Vec<f64>,
-    /// Inputs of the last evaluation, kept while a tick checks whether they moved.
-    previous_inputs: Vec<f64>,
     accel: Vec<f64>,
     rhs_evals: u64,
     /// Force-element outputs (see [`Plant::output_names`]) of the evaluation numbered
@@ -433,7 +431,6 @@ impl Plant {
             tau: vec![0.0; n],
             tau_base: vec![0.0; n],
             inputs: vec![0.0; channels.len()],
-            previous_inputs: vec![0.0; channels.len()],
             accel: vec![0.0; n],
             rhs_evals: 0,
             force_outputs: Vec::new(),
@@ -625,11 +622,12 @@ impl Plant {
     /// systems have set the held inputs for the tick; then re-checks the friction modes, since a
     /// held input may have jumped.
     ///
-    /// The slope that the last step left at this time is kept when it is still the slope here:
-    /// no input differs from the one it was evaluated with and no force element reports that its
-    /// tick changed it ([`ForceElement::tick_changed_eval`](crate::plant::ForceElement)). The
-    /// network itself (members, couplings, friction laws) does not change during a run; its
-    /// modes are cached as well.
+    /// The slope that the last step left at this time is kept when it is still the slope here: no
+    /// system set a channel since ([`Channels::revision`](crate::plant::Channels::revision); the
+    /// signals are the same at the same time) and no force element reports that its tick changed
+    /// it ([`ForceElement::tick_changed_eval`](crate::plant::ForceElement)). The network itself
+    /// (members, couplings, friction laws) does not change during a run; its modes are cached as
+    /// well.
     ///
     /// Inside a step that reaches beyond the tick nothing is checked again while no system changed
     /// a channel and no force element's tick changed it: the step checked its guards over its
@@ -639,21 +637,13 @@ impl Plant {
         let revision = self.channels.revision();
         let channels_set = revision != self.seen_revision;
         self.seen_revision = revision;
-        // Systems may have changed channels since the last evaluation.
-        let previous = &mut self.scratch.previous_inputs;
-        previous.copy_from_slice(&self.scratch.inputs);
+        // The inputs at the tick, for the force elements' tick (and the evaluation here).
         for (i, c) in self.channels.iter().enumerate() {
             self.scratch.inputs[i] = c.source_value(self.t);
         }
         for &(c, k) in &self.layout.lagged {
             self.scratch.inputs[c] = self.y[k];
         }
-        let changed = self
-            .scratch
-            .inputs
-            .iter()
-            .zip(&self.scratch.previous_inputs)
-            .any(|(a, b)| a.to_bits() != b.to_bits());
         let n = self.layout.n_members;
         let ctx = EvalCtx {
             t: self.t,
@@ -674,9 +664,9 @@ impl Plant {
             }
             self.ahead = None;
         }
-        // A lagged channel's input is its lag state, so a new held value there (the lag's target)
-        // does not show in `changed`, but the lag state's slope depends on it.
-        if changed || forces_changed || channels_set {
+        // The revision, not the inputs' values, tells: a lagged channel's input is its lag state,
+        // which does not move when a system sets a new target, though its slope does.
+        if !self.inputs_settled {
             self.fresh = false;
         }
         self.solver.invalidate();
@@ -832,9 +822,14 @@ impl Plant {
             );
             self.solver.accept(&self.y);
             self.stats.steps += 1;
-            let first_crossing =
-                (0..g_end.len()).find(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0);
-            if first_crossing.is_none() && beyond {
+            // A guard crosses when it goes from ≥ 0 at the step's start to < 0 at its end.
+            let crossed = |g0: f64, g1: f64| g0 >= 0.0 && g1 < 0.0;
+            let any_crossing = self
+                .g_start
+                .iter()
+                .zip(&g_end)
+                .any(|(&a, &b)| crossed(a, b));
+            if !any_crossing && beyond {
                 // Keep the step's end for the ticks it covers; this tick ends inside it.
                 self.y_ahead.copy_from_slice(self.solver.y_new());
                 std::mem::swap(&mut self.g_ahead, &mut g_end);
@@ -845,7 +840,7 @@ impl Plant {
                 self.check_finite()?;
                 return Ok(events);
             }
-            if first_crossing.is_none() {
+            if !any_crossing {
                 self.y.copy_from_slice(self.solver.y_new());
                 self.t += h;
                 self.h = outcome.next_h;
@@ -868,11 +863,11 @@ impl Plant {
             let (t0, _) = self.solver.last_step();
             let t1 = t0 + h;
             let mut first = (t1, 0usize);
-            let crossings: Vec<(usize, f64, f64)> = (0..g_end.len())
-                .filter(|&i| self.g_start[i] >= 0.0 && g_end[i] < 0.0)
-                .map(|i| (i, self.g_start[i], g_end[i]))
-                .collect();
-            for (i, gi0, gi1) in crossings {
+            for (i, &gi1) in g_end.iter().enumerate() {
+                let gi0 = self.g_start[i];
+                if !crossed(gi0, gi1) {
+                    continue;
+                }
                 // The right end of the bracket: the crossing has just happened there, so the new
                 // mode's conditions hold (an engagement is positive, a slip has reached zero).
                 let (_, root) =

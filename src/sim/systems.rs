@@ -80,14 +80,6 @@ pub fn shift_schedule(
 }
 
 /// Open-loop actuators: start the profile of each commanded shift.
-pub fn open_loop_actuators(
-    mut commands: MessageReader<ShiftCommand>,
-    shifts: Query<&ShiftPlan>,
-    mut plant: ResMut<PlantRes>,
-) {
-    start_open_loop_profiles(&mut commands, &shifts, &mut plant);
-}
-
 fn start_open_loop_profiles(
     commands: &mut MessageReader<ShiftCommand>,
     shifts: &Query<&ShiftPlan>,
@@ -100,8 +92,9 @@ fn start_open_loop_profiles(
     }
 }
 
-/// All actuators of a tick in one system, in the order of [`open_loop_actuators`] then
-/// [`closed_loop_actuators`] (one system costs less schedule work per tick than two).
+/// All actuators of a tick in one system (one system costs less schedule work per tick than
+/// two): the open-loop profiles of newly commanded shifts, then the closed-loop controllers'
+/// commands.
 pub fn actuators(
     mut commands: MessageReader<ShiftCommand>,
     shifts: Query<&ShiftPlan>,
@@ -160,10 +153,6 @@ pub fn upshift_controllers(
 }
 
 /// Closed-loop actuators: write the controllers' commands into their channels, held for the tick.
-pub fn closed_loop_actuators(controllers: Query<&UpshiftControl>, mut plant: ResMut<PlantRes>) {
-    hold_controller_outputs(&controllers, &mut plant);
-}
-
 fn hold_controller_outputs(controllers: &Query<&UpshiftControl>, plant: &mut PlantRes) {
     for c in controllers {
         let out = c.controller.outputs();
@@ -221,16 +210,6 @@ pub fn track_phases(mut events: MessageReader<NetworkEvent>, state: Option<ResMu
 }
 
 /// Feeds the quality meter with the vehicle's acceleration at the end of the tick.
-pub fn measure_quality(
-    mut plant: ResMut<PlantRes>,
-    rec: Res<Recorder>,
-    state: Option<Res<ShiftState>>,
-    mut meter: ResMut<crate::metrics::QualityMeter>,
-    mut seen: Local<usize>,
-) {
-    sample_quality(&mut plant, &rec, state.as_deref(), &mut meter, &mut seen);
-}
-
 fn sample_quality(
     plant: &mut PlantRes,
     rec: &Recorder,
@@ -248,7 +227,7 @@ fn sample_quality(
     meter.sample(t, a, boundaries.iter().map(|b| b.0));
 }
 
-/// The recorders of a tick in one system: [`measure_quality`], then [`record`].
+/// The recorders of a tick in one system: the quality meter, then the trace row.
 pub fn measure_and_record(
     clock: Res<Clock>,
     mut plant: ResMut<PlantRes>,
@@ -263,16 +242,6 @@ pub fn measure_and_record(
 }
 
 /// Records a trace row every `every` ticks.
-pub fn record(
-    clock: Res<Clock>,
-    mut plant: ResMut<PlantRes>,
-    mut rec: ResMut<Recorder>,
-    state: Option<Res<ShiftState>>,
-    columns: Res<ControlColumns>,
-) {
-    record_tick(&clock, &mut plant, &mut rec, state.as_deref(), &columns);
-}
-
 fn record_tick(
     clock: &Clock,
     plant: &mut PlantRes,

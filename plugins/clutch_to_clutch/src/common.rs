@@ -1,9 +1,66 @@
-//! What both strategies read from the plant: wet-clutch constants and gear ratios.
+//! What both strategies read from the plant: the shift's parts, wet-clutch constants and gear
+//! ratios.
 
+use bevy_ecs::prelude::{Entity, World};
 use shiftlab::network::Plant;
 use shiftlab::network::kinematics::gear_ratio;
 use shiftlab::plant::{ChannelId, FrictionLaw};
 use shiftlab::scene::Scene;
+use shiftlab::shift::ShiftPlan;
+use shiftlab::sim::resources::PlantRes;
+
+/// The input member a strategy measures the shift on, unless its parameters name another.
+pub fn turbine() -> String {
+    "turbine".into()
+}
+
+/// The parts of a shift a strategy drives: its plan, the on-coming and off-going elements, and
+/// the input and output members whose speed ratio is the gear ratio.
+pub struct ShiftParts {
+    /// The shift's plan (gears, elements, schedule).
+    pub plan: ShiftPlan,
+    /// The element that takes over.
+    pub on: Element,
+    /// The element that lets go.
+    pub off: Element,
+    /// Input member (`input` of the strategy's parameters).
+    pub input: usize,
+    /// The transmission's output member.
+    pub output: usize,
+}
+
+impl ShiftParts {
+    /// Looks the parts of the shift entity `entity` up in the world built from `scene`.
+    pub fn find(world: &World, scene: &Scene, entity: Entity, input: &str) -> Result<Self, String> {
+        let plan = world
+            .get::<ShiftPlan>(entity)
+            .ok_or("no shift plan")?
+            .clone();
+        let plant = &world.resource::<PlantRes>().0;
+        let name = |i: usize| plant.net.frictions[i].name.clone();
+        let on = Element::find(plant, &name(plan.on_coming))?;
+        let off = Element::find(plant, &name(plan.off_going))?;
+        let input = plant
+            .net
+            .member(input)
+            .ok_or_else(|| format!("no member `{input}`"))?;
+        let tx = scene.transmission.as_ref().ok_or("no transmission")?;
+        let output = plant.net.member(&tx.output).ok_or("no output member")?;
+        Ok(ShiftParts {
+            plan,
+            on,
+            off,
+            input,
+            output,
+        })
+    }
+
+    /// The ratio ω_input / ω_output of `gear` (see [`chart_ratio`]).
+    pub fn ratio(&self, world: &World, scene: &Scene, gear: &str) -> Result<f64, String> {
+        let plant = &world.resource::<PlantRes>().0;
+        chart_ratio(plant, scene, gear, self.input, self.output)
+    }
+}
 
 /// A friction element the strategy drives or watches.
 #[derive(Debug, Clone, Copy)]

@@ -13,14 +13,14 @@
 //!   is released and the on-coming pressure steps to `apply_pressure_Pa` and ramps to
 //!   `lock_pressure_Pa`; a one-way clutch on-coming needs no pressure, it locks at sync itself.
 
-use crate::common::{Element, chart_ratio};
+use crate::common::{Element, ShiftParts, turbine};
 use bevy_ecs::prelude::*;
 use serde::Deserialize;
 use shiftlab::network::FrictionMode;
 use shiftlab::scene::Scene;
 use shiftlab::scene::schema::PluginSpec;
 use shiftlab::shift::strategy::decode_params;
-use shiftlab::shift::{ShiftPlan, ShiftState, Strategy, Target};
+use shiftlab::shift::{ShiftState, Strategy, Target};
 use shiftlab::sim::resources::PlantRes;
 use shiftlab::sim::{Clock, TickSet};
 
@@ -50,10 +50,6 @@ pub struct Params {
     pub ramp_Pa_per_s: f64,
     /// Holding pressure, Pa.
     pub lock_pressure_Pa: f64,
-}
-
-fn turbine() -> String {
-    "turbine".into()
 }
 
 /// Where the downshift is.
@@ -127,24 +123,18 @@ impl Strategy for PowerOnDownshift {
             return Err("power_on_downshift drives a shift, not a scene controller".into());
         };
         let params: Params = decode_params(spec)?;
-        let plan = world
-            .get::<ShiftPlan>(entity)
-            .ok_or("no shift plan")?
-            .clone();
-        let plant = &world.resource::<PlantRes>().0;
-        let name = |i: usize| plant.net.frictions[i].name.clone();
-        let on = Element::find(plant, &name(plan.on_coming))?;
-        let off = Element::find(plant, &name(plan.off_going))?;
-        if off.channel.is_none() {
+        let parts = ShiftParts::find(world, scene, entity, &params.input)?;
+        if parts.off.channel.is_none() {
             return Err("the off-going element must be a wet clutch".into());
         }
-        let input = plant
-            .net
-            .member(&params.input)
-            .ok_or_else(|| format!("no member `{}`", params.input))?;
-        let tx = scene.transmission.as_ref().ok_or("no transmission")?;
-        let output = plant.net.member(&tx.output).ok_or("no output member")?;
-        let ratio_to = chart_ratio(plant, scene, &plan.to, input, output)?;
+        let ratio_to = parts.ratio(world, scene, &parts.plan.to)?;
+        let ShiftParts {
+            on,
+            off,
+            input,
+            output,
+            ..
+        } = parts;
         world.entity_mut(entity).insert(Downshift {
             params,
             on,

@@ -15,14 +15,14 @@
 //!   `flare_gain_Pa_per_rad_s` per rad/s the turbine runs above its old-gear speed.
 //! - **locked**: the on-coming clutch locked; its pressure ramps to `lock_pressure_Pa`.
 
-use crate::common::{Element, chart_ratio};
+use crate::common::{Element, ShiftParts, turbine};
 use bevy_ecs::prelude::*;
 use serde::Deserialize;
 use shiftlab::network::FrictionMode;
 use shiftlab::scene::Scene;
 use shiftlab::scene::schema::PluginSpec;
 use shiftlab::shift::strategy::decode_params;
-use shiftlab::shift::{ShiftPlan, ShiftState, Strategy, Target};
+use shiftlab::shift::{ShiftState, Strategy, Target};
 use shiftlab::sim::resources::PlantRes;
 use shiftlab::sim::{Clock, TickSet};
 
@@ -54,10 +54,6 @@ pub struct Params {
     pub flare_gain_Pa_per_rad_s: f64,
     /// Holding pressure once locked, Pa.
     pub lock_pressure_Pa: f64,
-}
-
-fn turbine() -> String {
-    "turbine".into()
 }
 
 /// Where the shift is, as the controller sees it.
@@ -130,24 +126,18 @@ impl Strategy for ClutchToClutch {
             return Err("clutch_to_clutch drives a shift, not a scene controller".into());
         };
         let params: Params = decode_params(spec)?;
-        let plan = world
-            .get::<ShiftPlan>(entity)
-            .ok_or("no shift plan")?
-            .clone();
-        let plant = &world.resource::<PlantRes>().0;
-        let name = |i: usize| plant.net.frictions[i].name.clone();
-        let on = Element::find(plant, &name(plan.on_coming))?;
-        let off = Element::find(plant, &name(plan.off_going))?;
-        if on.channel.is_none() || off.channel.is_none() {
+        let parts = ShiftParts::find(world, scene, entity, &params.input)?;
+        if parts.on.channel.is_none() || parts.off.channel.is_none() {
             return Err("clutch_to_clutch needs wet clutches on both sides".into());
         }
-        let input = plant
-            .net
-            .member(&params.input)
-            .ok_or_else(|| format!("no member `{}`", params.input))?;
-        let tx = scene.transmission.as_ref().ok_or("no transmission")?;
-        let output = plant.net.member(&tx.output).ok_or("no output member")?;
-        let ratio_from = chart_ratio(plant, scene, &plan.from, input, output)?;
+        let ratio_from = parts.ratio(world, scene, &parts.plan.from)?;
+        let ShiftParts {
+            on,
+            off,
+            input,
+            output,
+            ..
+        } = parts;
         world.entity_mut(entity).insert(C2cUpshift {
             params,
             on,

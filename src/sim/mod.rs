@@ -1,7 +1,8 @@
 //! The ECS world of one simulation: resources, the per-tick schedule and the run loop. One World
-//! per case; bevy_ecs's single-threaded executor runs the schedule once per control tick:
+//! per case; a single-threaded executor runs the schedule once per control tick:
 //! sensors → shift logic → actuators → plant step → phase machine → recorder.
 
+mod executor;
 pub mod resources;
 pub mod systems;
 mod world;

@@ -1,5 +1,6 @@
 //! Building the world of a scene and running it.
 
+use super::executor::{SequentialExecutor, has_run_conditions};
 use super::resources::*;
 use super::systems::{self, TransmissionIo};
 use crate::math::Table1;
@@ -338,7 +339,6 @@ impl Simulation {
         world.insert_resource(RunStatus::default());
 
         let mut schedule = Schedule::default();
-        schedule.set_executor(SingleThreadedExecutor::new());
         schedule.configure_sets(
             (
                 TickSet::Messages,
@@ -414,6 +414,12 @@ impl Simulation {
                 used.push(strategy.name());
                 strategy.add_systems(&mut schedule);
             }
+        }
+        // bevy's executor only where a plugin brought run conditions; the lean one otherwise.
+        if has_run_conditions(&schedule) {
+            schedule.set_executor(SingleThreadedExecutor::new());
+        } else {
+            schedule.set_executor(SequentialExecutor::new());
         }
         let mut sim = Simulation { world, schedule };
         // The first row: the state at t = 0.

@@ -31,13 +31,26 @@ impl Clock {
     }
 }
 
-/// What the TCU's sensors read at the start of a tick.
+/// What the TCU's sensors read at the start of a tick, and where they read it.
 #[derive(Resource, Debug, Clone, Default)]
 pub struct Sensors {
+    /// Which member and channel the sensors read (none in a scene without a transmission).
+    pub io: Option<TransmissionIo>,
+    /// Time of the reading (the start of the tick), s.
+    pub time_s: f64,
     /// Output-shaft speed, rad/s.
     pub output_speed: f64,
     /// Throttle seen by the shift schedule (0..1).
     pub throttle: f64,
+}
+
+/// Which member and channel the shift logic reads.
+#[derive(Debug, Clone, Copy)]
+pub struct TransmissionIo {
+    /// Output-shaft member.
+    pub output: usize,
+    /// Throttle channel.
+    pub throttle: crate::plant::ChannelId,
 }
 
 /// A part's name, on every part entity.
@@ -124,6 +137,8 @@ pub struct Recorder {
     pub vehicle: Option<usize>,
     /// Acceleration and time of the previous row, for jerk.
     pub previous_accel: Option<(f64, f64)>,
+    /// Ticks seen (rows are recorded every `every` ticks).
+    pub ticks: u64,
     /// Row buffer.
     pub row: Vec<f64>,
     /// Output buffer.

@@ -24,32 +24,16 @@ pub fn update_messages(
 }
 
 /// Reads the sensors at the start of the tick.
-pub fn read_sensors(
-    plant: Res<PlantRes>,
-    mut sensors: ResMut<Sensors>,
-    tx: Option<Res<TransmissionIo>>,
-) {
-    let Some(tx) = tx else { return };
-    sensors.output_speed = plant.0.speeds()[tx.output];
-    sensors.throttle = plant
-        .0
-        .channels
-        .get(tx.throttle)
-        .source_value(plant.0.time());
-}
-
-/// Which member and channel the shift logic reads.
-#[derive(Resource, Debug, Clone, Copy)]
-pub struct TransmissionIo {
-    /// Output-shaft member.
-    pub output: usize,
-    /// Throttle channel.
-    pub throttle: crate::plant::ChannelId,
+pub fn read_sensors(plant: Res<PlantRes>, mut sensors: ResMut<Sensors>) {
+    let t = plant.0.time();
+    sensors.time_s = t;
+    let Some(io) = sensors.io else { return };
+    sensors.output_speed = plant.0.speeds()[io.output];
+    sensors.throttle = plant.0.channels.get(io.throttle).source_value(t);
 }
 
 /// The shift schedule: commands a shift out of the current gear when it is due.
 pub fn shift_schedule(
-    clock: Res<Clock>,
     sensors: Res<Sensors>,
     mut state: ResMut<ShiftState>,
     plant: Res<PlantRes>,
@@ -59,7 +43,7 @@ pub fn shift_schedule(
     if state.active.is_some() {
         return;
     }
-    let t = clock.now();
+    let t = sensors.time_s;
     for (entity, plan) in &shifts {
         if plan.from == state.gear && plan.due(sensors.throttle, sensors.output_speed) {
             let active = ActiveShift {
@@ -107,7 +91,6 @@ pub fn actuators(
 
 /// Closed-loop shift controllers: sample the torque sensor and compute the commands.
 pub fn upshift_controllers(
-    clock: Res<Clock>,
     mut plant: ResMut<PlantRes>,
     state: Option<Res<ShiftState>>,
     mut controllers: Query<(Entity, &mut UpshiftControl)>,
@@ -119,7 +102,8 @@ pub fn upshift_controllers(
     if controllers.is_empty() {
         return;
     }
-    let t = clock.now();
+    // The plant's clock is the tick's start here (the plant step comes later in the tick).
+    let t = plant.0.time();
     for (entity, mut c) in &mut controllers {
         let stage = match state
             .as_ref()
@@ -229,7 +213,6 @@ fn sample_quality(
 
 /// The recorders of a tick in one system: the quality meter, then the trace row.
 pub fn measure_and_record(
-    clock: Res<Clock>,
     mut plant: ResMut<PlantRes>,
     mut rec: ResMut<Recorder>,
     state: Option<Res<ShiftState>>,
@@ -238,18 +221,18 @@ pub fn measure_and_record(
     mut seen: Local<usize>,
 ) {
     sample_quality(&mut plant, &rec, state.as_deref(), &mut meter, &mut seen);
-    record_tick(&clock, &mut plant, &mut rec, state.as_deref(), &columns);
+    record_tick(&mut plant, &mut rec, state.as_deref(), &columns);
 }
 
 /// Records a trace row every `every` ticks.
 fn record_tick(
-    clock: &Clock,
     plant: &mut PlantRes,
     rec: &mut Recorder,
     state: Option<&ShiftState>,
     columns: &ControlColumns,
 ) {
-    if !clock.tick.is_multiple_of(rec.every) {
+    rec.ticks += 1;
+    if !rec.ticks.is_multiple_of(rec.every) {
         return;
     }
     let phase = state.map_or("none", |s| s.phase.name());

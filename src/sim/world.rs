@@ -2,7 +2,7 @@
 
 use super::executor::{SequentialExecutor, has_run_conditions};
 use super::resources::*;
-use super::systems::{self, TransmissionIo};
+use super::systems;
 use crate::math::Table1;
 use crate::network::{EnergyBalance, Plant, SolverStats};
 use crate::output::Trace;
@@ -197,7 +197,10 @@ impl Simulation {
                     pending_controllers.push((entity, (**spec).clone(), on));
                 }
             }
-            world.insert_resource(TransmissionIo { output, throttle });
+            world.insert_resource(Sensors {
+                io: Some(TransmissionIo { output, throttle }),
+                ..Sensors::default()
+            });
             world.insert_resource(ShiftState::new(&tx.initial_gear));
         }
         let sensors = &scene.sensors;
@@ -327,6 +330,7 @@ impl Simulation {
             output_torque,
             vehicle,
             previous_accel: None,
+            ticks: 0,
             row: Vec::new(),
             outputs: Vec::new(),
         });
@@ -334,7 +338,7 @@ impl Simulation {
         world.insert_resource(columns);
         world.insert_resource(crate::metrics::QualityMeter::default());
         world.insert_resource(clock);
-        world.insert_resource(Sensors::default());
+        world.init_resource::<Sensors>();
         world.insert_resource(EventLog::default());
         world.insert_resource(RunStatus::default());
 

@@ -5,21 +5,15 @@ use crate::shift::phase::ActiveShift;
 use crate::shift::{ShiftCommand, ShiftPlan, ShiftState, actuator};
 use bevy_ecs::prelude::*;
 
-/// Turns over the buffers of the simulation's message types, once per tick: a message stays
-/// readable in the tick it is written in and the next. This is what bevy's
-/// `message_update_system` does for every registered type, without moving the registry out of the
-/// world and back each tick (the larger part of a tick's schedule cost). A plugin with message
-/// types of its own adds their turnover (or `message_update_system`) to the schedule.
-pub fn update_messages(
-    mut network: ResMut<Messages<NetworkEvent>>,
-    mut commands: ResMut<Messages<ShiftCommand>>,
-) {
-    // Buffers that are empty already stay as they are (and unchanged for change detection).
-    if !network.is_empty() {
-        network.update();
-    }
-    if !commands.is_empty() {
-        commands.update();
+/// Turns over a message buffer, once per tick, by the one system that writes that type, before it
+/// writes: a message stays readable in the tick it is written in and the next, as with bevy's
+/// `message_update_system`, without a system of its own (and without moving the message registry
+/// out of the world and back each tick, the larger part of that system's cost). A buffer that is
+/// empty already stays as it is (and unchanged for change detection). A plugin with message types
+/// of its own turns them over the same way (or adds `message_update_system`).
+pub fn turn_over<M: Message>(messages: &mut ResMut<Messages<M>>) {
+    if !messages.is_empty() {
+        messages.update();
     }
 }
 
@@ -38,8 +32,9 @@ pub fn shift_schedule(
     mut state: ResMut<ShiftState>,
     plant: Res<PlantRes>,
     shifts: Query<(Entity, &ShiftPlan)>,
-    mut commands: MessageWriter<ShiftCommand>,
+    mut commands: ResMut<Messages<ShiftCommand>>,
 ) {
+    turn_over(&mut commands);
     if state.active.is_some() {
         return;
     }
@@ -158,9 +153,10 @@ pub fn step_plant(
     mut clock: ResMut<Clock>,
     mut plant: ResMut<PlantRes>,
     mut status: ResMut<RunStatus>,
-    mut out: MessageWriter<NetworkEvent>,
+    mut out: ResMut<Messages<NetworkEvent>>,
     mut log: ResMut<EventLog>,
 ) {
+    turn_over(&mut out);
     if status.error.is_some() {
         return;
     }

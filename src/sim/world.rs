@@ -16,8 +16,6 @@ use bevy_ecs::schedule::SingleThreadedExecutor;
 /// The stages of a tick, in order.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum TickSet {
-    /// Message buffers turn over.
-    Messages,
     /// Sensors are read.
     Sensors,
     /// Shift schedule and phase logic issue commands.
@@ -345,7 +343,6 @@ impl Simulation {
         let mut schedule = Schedule::default();
         schedule.configure_sets(
             (
-                TickSet::Messages,
                 TickSet::Sensors,
                 TickSet::ShiftLogic,
                 TickSet::Control,
@@ -357,7 +354,6 @@ impl Simulation {
                 .chain(),
         );
         schedule.add_systems((
-            systems::update_messages.in_set(TickSet::Messages),
             systems::read_sensors.in_set(TickSet::Sensors),
             systems::actuators.in_set(TickSet::Actuators),
             systems::step_plant.in_set(TickSet::Plant),

@@ -247,8 +247,6 @@ pub struct Rosenbrock {
     jac_t: f64,
     /// LU factors of W = I − hγJ (row-major, unit lower triangle implied) and row swaps.
     lu: Vec<f64>,
-    /// The same factors column by column (column-major), for the solves' contiguous sweeps.
-    lu_columns: Vec<f64>,
     piv: Vec<usize>,
     /// Step size the factors are for; NaN when there are none.
     lu_h: f64,
@@ -285,7 +283,6 @@ impl Rosenbrock {
             jac_age: 0,
             jac_t: f64::NAN,
             lu: vec![0.0; nc * nc],
-            lu_columns: vec![0.0; nc * nc],
             piv: vec![0; nc],
             lu_h: f64::NAN,
             rejected_last: false,
@@ -394,7 +391,7 @@ impl Rosenbrock {
                 }
             }
             // Controlled block: solve with W; the quadratures have W = I.
-            lu_solve(&self.lu_columns, &self.piv, &mut ui[..nc]);
+            lu_solve(&self.lu, &self.piv, &mut ui[..nc]);
         }
 
         let y_new = &mut self.y_new[..n];
@@ -486,24 +483,21 @@ impl Rosenbrock {
             }
             self.piv[k] = p;
             if p != k {
-                for c in 0..nc {
-                    lu.swap(k * nc + c, p * nc + c);
-                }
+                let (upper, lower) = lu.split_at_mut(p * nc);
+                upper[k * nc..(k + 1) * nc].swap_with_slice(&mut lower[..nc]);
             }
-            let pivot = lu[k * nc + k];
-            for r in k + 1..nc {
-                let l = lu[r * nc + k] / pivot;
-                lu[r * nc + k] = l;
+            // Whole rows as slices, so that the update loops carry no index checks.
+            let (upper, lower) = lu.split_at_mut((k + 1) * nc);
+            let pivot_row = &upper[k * nc..];
+            let pivot = pivot_row[k];
+            for row in lower.chunks_exact_mut(nc) {
+                let l = row[k] / pivot;
+                row[k] = l;
                 if l != 0.0 {
-                    for c in k + 1..nc {
-                        lu[r * nc + c] -= l * lu[k * nc + c];
+                    for (x, &u) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                        *x -= l * u;
                     }
                 }
-            }
-        }
-        for r in 0..nc {
-            for c in 0..nc {
-                self.lu_columns[c * nc + r] = lu[r * nc + c];
             }
         }
         // A finite Jacobian can still give non-finite factors (overflow).
@@ -558,32 +552,30 @@ impl Rosenbrock {
 }
 
 /// Solves (LU) x = b in place, with the row swaps `piv` applied to b first; `lu` holds the factors
-/// column by column. Both sweeps go by columns: each pivot's value updates the rows below (above)
-/// it with one contiguous multiply-subtract, updates that do not wait on one another as the terms
-/// of a row's dot product would.
+/// row by row. Each unknown is its row's contiguous multiply-subtract sweep over the unknowns
+/// already found, in the order a column-by-column elimination would apply the same updates (so
+/// the rounding is that of the textbook substitution).
 fn lu_solve(lu: &[f64], piv: &[usize], x: &mut [f64]) {
     let nc = x.len();
+    if nc == 0 {
+        return;
+    }
     for (k, &p) in piv.iter().enumerate().take(nc) {
         x.swap(k, p);
     }
-    for k in 0..nc {
-        let xk = x[k];
-        if xk != 0.0 {
-            let column = &lu[k * nc + k + 1..(k + 1) * nc];
-            for (xr, &l) in x[k + 1..].iter_mut().zip(column) {
-                *xr -= l * xk;
-            }
+    for (r, row) in lu.chunks_exact(nc).enumerate().skip(1) {
+        let mut s = x[r];
+        for (&l, &xk) in row[..r].iter().zip(&x[..r]) {
+            s -= l * xk;
         }
+        x[r] = s;
     }
-    for k in (0..nc).rev() {
-        let xk = x[k] / lu[k * nc + k];
-        x[k] = xk;
-        if xk != 0.0 {
-            let column = &lu[k * nc..k * nc + k];
-            for (xr, &u) in x[..k].iter_mut().zip(column) {
-                *xr -= u * xk;
-            }
+    for (r, row) in lu.chunks_exact(nc).enumerate().rev() {
+        let mut s = x[r];
+        for (&u, &xk) in row[r + 1..].iter().zip(&x[r + 1..]).rev() {
+            s -= u * xk;
         }
+        x[r] = s / row[r];
     }
 }
 

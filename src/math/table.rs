@@ -139,6 +139,15 @@ impl Table1 {
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
         let p = &self.points;
+        // Most lookups fall strictly inside the last one's interval, hence inside the table: one
+        // test for them (a one-point table has no interval and takes the general path).
+        let i = self.last_interval.load(Ordering::Relaxed) as usize;
+        if let Some(&[a, b]) = p.get(i - 1..=i)
+            && a.x < x
+            && x < b.x
+        {
+            return a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x);
+        }
         let last = p.len() - 1;
         if x <= p[0].x || last == 0 {
             return p[0].y;
@@ -186,10 +195,33 @@ impl Table1 {
 
 /// A family of curves y(level, x): one [`Table1`] per level, linear in the level between them and
 /// held beyond the first and last level (for example an engine's part-load factor per throttle).
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Like [`Table1`], the family remembers the level interval of its last lookup; the result does
+/// not depend on it.
+#[derive(Debug)]
 pub struct LevelTable {
     levels: Vec<f64>,
     curves: Vec<Table1>,
+    /// Upper level of the last interval a lookup fell into, in `1..levels.len()` when there are
+    /// two levels or more (a relaxed atomic, as in [`Table1`]; only a guess).
+    last_interval: AtomicU32,
+}
+
+impl Clone for LevelTable {
+    fn clone(&self) -> Self {
+        LevelTable {
+            levels: self.levels.clone(),
+            curves: self.curves.clone(),
+            last_interval: AtomicU32::new(self.last_interval.load(Ordering::Relaxed)),
+        }
+    }
+}
+
+impl PartialEq for LevelTable {
+    /// Families are equal when their levels and curves are.
+    fn eq(&self, other: &Self) -> bool {
+        self.levels == other.levels && self.curves == other.curves
+    }
 }
 
 impl LevelTable {
@@ -209,7 +241,11 @@ impl LevelTable {
             }
         }
         let (levels, curves) = entries.into_iter().unzip();
-        Ok(LevelTable { levels, curves })
+        Ok(LevelTable {
+            levels,
+            curves,
+            last_interval: AtomicU32::new(1),
+        })
     }
 
     /// The value at `level` and `x`.
@@ -223,7 +259,13 @@ impl LevelTable {
         if level >= l[last] {
             return self.curves[last].eval(x);
         }
-        let i = l.partition_point(|&q| q <= level);
+        // The interval of the last lookup if `level` is strictly inside it, else the first level
+        // above `level`.
+        let mut i = self.last_interval.load(Ordering::Relaxed) as usize;
+        if !matches!(l.get(i - 1..=i), Some(&[lo, hi]) if lo < level && level < hi) {
+            i = l.partition_point(|&q| q <= level);
+            self.last_interval.store(i as u32, Ordering::Relaxed);
+        }
         let w = (level - l[i - 1]) / (l[i] - l[i - 1]);
         let lo = self.curves[i - 1].eval(x);
         if w == 0.0 {
@@ -286,5 +328,27 @@ mod tests {
         let f = LevelTable::new(vec![(1.0, hi), (0.0, lo)]).unwrap();
         assert_eq!(f.eval(0.5, 4.0), 0.5 * 4.0 + 0.5 * 20.0);
         assert_eq!(f.eval(2.0, 4.0), 20.0);
+    }
+
+    #[test]
+    fn level_hint_gives_the_binary_search_interval() {
+        let levels = [0.0, 0.2, 0.25, 0.6, 1.0];
+        let curve = |l: f64| Table1::new(&[(0.0, l), (5.0, 2.0 * l + 1.0)]).unwrap();
+        let f = LevelTable::new(levels.iter().map(|&l| (l, curve(l))).collect()).unwrap();
+        // In order and scattered, landing on levels exactly too.
+        for k in (0..=240).chain((0..=240).map(|k| (k * 97) % 241)) {
+            let level = -0.1 + k as f64 * 0.005;
+            let expected = if level <= 0.0 {
+                curve(0.0).eval(2.0)
+            } else if level >= 1.0 {
+                curve(1.0).eval(2.0)
+            } else {
+                let i = levels.partition_point(|&q| q <= level);
+                let (lo, hi) = (curve(levels[i - 1]).eval(2.0), curve(levels[i]).eval(2.0));
+                let w = (level - levels[i - 1]) / (levels[i] - levels[i - 1]);
+                if w == 0.0 { lo } else { lo + w * (hi - lo) }
+            };
+            assert_eq!(f.eval(level, 2.0).to_bits(), expected.to_bits(), "{level}");
+        }
     }
 }

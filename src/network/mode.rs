@@ -24,10 +24,12 @@ pub struct ModeMatrices {
     /// brake holds them directly. Meaningful for the base mode, where it flags couplings that
     /// contradict each other; in a lock mode a member may stand still behind a braked one.
     pub frozen: Vec<usize>,
-    /// The nonzero entries of P as (row, column, value), row by row and column by column within a
+    /// The nonzero entries of P as (column, value), row by row and column by column within a
     /// row (value in 1/(kg·m²) or 1/kg). Members of separate rigid blocks do not couple: those
     /// entries are round-off and dropped.
-    accel_entries: Vec<(u32, u32, f64)>,
+    accel_entries: Vec<(u32, f64)>,
+    /// For each row of P, the end of its entries in `accel_entries`.
+    accel_row_ends: Vec<u32>,
     /// For each friction element: the row of Λ giving its constraint torque, if locked.
     lock_torque_rows: Vec<Option<Vec<f64>>>,
     /// M-orthogonal projector onto the mode's admissible speeds, row-major n × n.
@@ -88,13 +90,15 @@ impl ModeMatrices {
         };
         let p_max = p.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         let mut accel_entries = Vec::new();
+        let mut accel_row_ends = Vec::with_capacity(n);
+        let index = |k: usize| u32::try_from(k).expect("fewer than 2³² entries");
         for i in 0..n {
             for j in 0..n {
                 if p[(i, j)].abs() > 1e-12 * p_max {
-                    let index = |k: usize| u32::try_from(k).expect("fewer than 2³² members");
-                    accel_entries.push((index(i), index(j), p[(i, j)]));
+                    accel_entries.push((index(j), p[(i, j)]));
                 }
             }
+            accel_row_ends.push(index(accel_entries.len()));
         }
         let lock_torque_rows = lock_row_of
             .iter()
@@ -107,6 +111,7 @@ impl ModeMatrices {
             redundant: rank < rows.len(),
             frozen,
             accel_entries,
+            accel_row_ends,
             lock_torque_rows,
             projector: to_vec(&projector),
         }
@@ -118,9 +123,15 @@ impl ModeMatrices {
         let n = self.n;
         let (out, tau) = (&mut out[..n], &tau[..n]);
         // Each row sums from −0.0 in column order, as `Iterator::sum` over its terms would.
-        out.fill(-0.0);
-        for &(i, j, p) in &self.accel_entries {
-            out[i as usize] += p * tau[j as usize];
+        let mut start = 0;
+        for (o, &end) in out.iter_mut().zip(&self.accel_row_ends) {
+            let end = end as usize;
+            let mut sum = -0.0;
+            for &(j, p) in &self.accel_entries[start..end] {
+                sum += p * tau[j as usize];
+            }
+            *o = sum;
+            start = end;
         }
     }
 

@@ -168,6 +168,8 @@ struct Layout {
     force_states: Vec<std::ops::Range<usize>>,
     /// Number of outputs each force element reports.
     output_counts: Vec<usize>,
+    /// Their sum.
+    n_force_outputs: usize,
     /// (channel, state index) of lagged channels.
     lagged: Vec<(usize, usize)>,
     /// Number of states under error control (members, part states, lags).
@@ -334,15 +336,18 @@ impl Rhs<'_> {
         };
         if let Some(out) = outputs.as_deref_mut() {
             out.clear();
+            out.resize(l.n_force_outputs, 0.0);
         }
+        let mut out_start = 0;
         for (i, f) in self.net.forces.iter().enumerate() {
             let r = l.force_states[i].clone();
             let (state, dstate) = (&y[r.clone()], &mut dy[r]);
             let p = match outputs.as_deref_mut() {
                 Some(out) => {
-                    let start = out.len();
-                    out.resize(start + l.output_counts[i], 0.0);
-                    f.eval_observed(&ctx, state, &mut s.tau, dstate, &mut out[start..])
+                    let end = out_start + l.output_counts[i];
+                    let own = &mut out[out_start..end];
+                    out_start = end;
+                    f.eval_observed(&ctx, state, &mut s.tau, dstate, own)
                 }
                 None => f.eval(&ctx, state, &mut s.tau, dstate),
             };
@@ -415,9 +420,11 @@ impl Plant {
         let force_loss_q = k + 1;
         let friction_loss_q = force_loss_q + net.forces.len();
         let len = friction_loss_q + net.frictions.len();
+        let output_counts: Vec<usize> = net.forces.iter().map(|f| f.output_names().len()).collect();
         let layout = Layout {
             n_members: n,
-            output_counts: net.forces.iter().map(|f| f.output_names().len()).collect(),
+            n_force_outputs: output_counts.iter().sum(),
+            output_counts,
             force_states,
             lagged,
             n_controlled,
@@ -1027,7 +1034,28 @@ impl Plant {
         })
     }
 
+    /// An error when a controlled state is not finite or a member's speed is beyond
+    /// `max_speed` (rad/s or m/s).
     fn check_finite(&self) -> Result<(), PlantError> {
+        // Almost always all is well: a test without early exit (so without a branch per state)
+        // says so; only otherwise is the first offender looked for.
+        let (speeds, rest) = self.y[..self.layout.n_controlled].split_at(self.layout.n_members);
+        let max = self.opts.max_speed;
+        let speeds_ok = speeds.iter().fold(true, |ok, v| {
+            ok & (v.abs() <= max) & (v.abs() < f64::INFINITY)
+        });
+        let rest_ok = rest
+            .iter()
+            .fold(true, |ok, v| ok & (v.abs() < f64::INFINITY));
+        if speeds_ok && rest_ok {
+            return Ok(());
+        }
+        self.first_non_finite()
+    }
+
+    /// The error for the first state that fails [`Plant::check_finite`]'s test, if any.
+    #[cold]
+    fn first_non_finite(&self) -> Result<(), PlantError> {
         for (i, v) in self.y[..self.layout.n_controlled].iter().enumerate() {
             let bad =
                 !v.is_finite() || (i < self.layout.n_members && v.abs() > self.opts.max_speed);

@@ -7,35 +7,27 @@ use shiftlab::shift::ShiftCommand;
 use shiftlab::sim::resources::NetworkEvent;
 use shiftlab::sim::{Simulation, TickSet};
 
-/// Messages read by the early reader (controllers' stage) and the late one (recorders' stage).
+/// Times of the network events and count of the shift commands one reader saw.
+#[derive(Default)]
+struct Read {
+    events: Vec<f64>,
+    commands: usize,
+}
+
+/// What the early reader (controllers' stage, `Seen.0`) and the late one (after the recorders,
+/// `Seen.1`) saw.
 #[derive(Resource, Default)]
-struct Seen {
-    events_early: Vec<f64>,
-    events_late: Vec<f64>,
-    commands_early: usize,
-    commands_late: usize,
-}
+struct Seen(Read, Read);
 
-fn read_early(
+/// A reader of both message types; `LATE` says which record it fills.
+fn reader<const LATE: bool>(
     mut events: MessageReader<NetworkEvent>,
     mut commands: MessageReader<ShiftCommand>,
     mut seen: ResMut<Seen>,
 ) {
-    for e in events.read() {
-        seen.events_early.push(e.0.time_s);
-    }
-    seen.commands_early += commands.read().count();
-}
-
-fn read_late(
-    mut events: MessageReader<NetworkEvent>,
-    mut commands: MessageReader<ShiftCommand>,
-    mut seen: ResMut<Seen>,
-) {
-    for e in events.read() {
-        seen.events_late.push(e.0.time_s);
-    }
-    seen.commands_late += commands.read().count();
+    let read = if LATE { &mut seen.1 } else { &mut seen.0 };
+    read.events.extend(events.read().map(|e| e.0.time_s));
+    read.commands += commands.read().count();
 }
 
 #[test]
@@ -44,8 +36,8 @@ fn readers_before_and_after_the_writer_see_each_message_once() {
         .expect("default scene builds");
     sim.world.init_resource::<Seen>();
     sim.schedule.add_systems((
-        read_early.in_set(TickSet::Control),
-        read_late.after(TickSet::Record),
+        reader::<false>.in_set(TickSet::Control),
+        reader::<true>.after(TickSet::Record),
     ));
     let total = sim.world.resource::<shiftlab::sim::Clock>().total_ticks();
     for _ in 0..total {
@@ -59,7 +51,7 @@ fn readers_before_and_after_the_writer_see_each_message_once() {
     let logged: Vec<f64> = result.events.iter().map(|e| e.time_s).collect();
     // The 1-2 upshift: clutch 2 locks after the sprag overruns, at least.
     assert!(logged.len() >= 2, "events: {logged:?}");
-    assert_eq!(seen.events_late, logged);
+    assert_eq!(seen.1.events, logged);
     // The early reader sees the last tick's events in the next tick; none after the last tick.
     let last_tick_start = (total - 1) as f64 * 1e-3;
     let expected_early: Vec<f64> = logged
@@ -67,7 +59,7 @@ fn readers_before_and_after_the_writer_see_each_message_once() {
         .copied()
         .filter(|&t| t <= last_tick_start)
         .collect();
-    assert_eq!(seen.events_early, expected_early);
-    assert_eq!(seen.commands_early, 1);
-    assert_eq!(seen.commands_late, 1);
+    assert_eq!(seen.0.events, expected_early);
+    assert_eq!(seen.0.commands, 1);
+    assert_eq!(seen.1.commands, 1);
 }

@@ -39,7 +39,8 @@ fn readers_before_and_after_the_writer_see_each_message_once() {
         reader::<false>.in_set(TickSet::Control),
         reader::<true>.after(TickSet::Record),
     ));
-    let total = sim.world.resource::<shiftlab::sim::Clock>().total_ticks();
+    let clock = *sim.world.resource::<shiftlab::sim::Clock>();
+    let total = clock.total_ticks();
     for _ in 0..total {
         sim.tick();
     }
@@ -53,7 +54,7 @@ fn readers_before_and_after_the_writer_see_each_message_once() {
     assert!(logged.len() >= 2, "events: {logged:?}");
     assert_eq!(seen.1.events, logged);
     // The early reader sees the last tick's events in the next tick; none after the last tick.
-    let last_tick_start = (total - 1) as f64 * 1e-3;
+    let last_tick_start = (total - 1) as f64 * clock.tick_s;
     let expected_early: Vec<f64> = logged
         .iter()
         .copied()

@@ -904,19 +904,11 @@ impl Plant {
             let changed = self.resolve(Some(element));
             mode_changes += changed.len().max(1);
             if mode_changes > self.opts.max_events_per_tick {
-                let names: Vec<&str> = changed
-                    .iter()
-                    .map(|e| self.net.frictions[e.element].name.as_str())
-                    .collect();
                 return Err(PlantError::Zeno {
                     time_s: self.t,
                     events: self.opts.max_events_per_tick,
                     window_s: t_end - t_start,
-                    elements: if names.is_empty() {
-                        self.net.frictions[element].name.clone()
-                    } else {
-                        names.join(", ")
-                    },
+                    elements: self.involved(&changed, element),
                 });
             }
             self.note_events(&changed, element)?;
@@ -976,24 +968,30 @@ impl Plant {
             }
         }
         if self.recent_events.len() > self.opts.zeno_events {
-            let mut names: Vec<&str> = changed
-                .iter()
-                .map(|e| self.net.frictions[e.element].name.as_str())
-                .collect();
-            if names.is_empty()
-                && let Some(f) = self.net.frictions.get(element)
-            {
-                names.push(&f.name);
-            }
-            names.dedup();
             return Err(PlantError::Zeno {
                 time_s: self.t,
                 events: self.opts.zeno_events,
                 window_s: window,
-                elements: names.join(", "),
+                elements: self.involved(changed, element),
             });
         }
         Ok(())
+    }
+
+    /// The names of the friction elements whose modes `changed`, or of `element` (the one whose
+    /// event it was) when none did, joined for an error message.
+    fn involved(&self, changed: &[PlantEvent], element: usize) -> String {
+        let mut names: Vec<&str> = changed
+            .iter()
+            .map(|e| self.net.frictions[e.element].name.as_str())
+            .collect();
+        if names.is_empty()
+            && let Some(f) = self.net.frictions.get(element)
+        {
+            names.push(&f.name);
+        }
+        names.dedup();
+        names.join(", ")
     }
 
     /// A non-finite slope at the current state, reported with the member it acts on, the force

@@ -216,3 +216,56 @@ fn mutated_scenes_never_panic() {
         failures.join("\n")
     );
 }
+
+/// A scratch folder of this test process.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shiftlab_fuzz_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// `depth` open brackets of each kind RON has, in turn, after `prefix`.
+fn nested(prefix: &str, depth: usize) -> String {
+    let mut s = String::from(prefix);
+    for i in 0..depth {
+        s.push(['(', '[', '{'][i % 3]);
+    }
+    s
+}
+
+/// Nesting 50 000 deep (ron stops at 128, but the error's position was looked up by a recursive
+/// reading of the text) in a scene, a sweep spec and a gain table: each is an error with its
+/// file, not an overflow of the stack (which aborts the process and cannot be caught).
+#[test]
+fn deep_nesting_is_an_error_not_a_stack_overflow() {
+    const DEPTH: usize = 50_000;
+    let scene = nested("Scene(name: \"deep\", solver: ", DEPTH);
+    let e = load_str("deep.ron", &scene).expect_err("too deep to load");
+    assert!(e.line == 1 && e.column > 1, "positioned: {e}");
+    let _ = e.render(&scene, false);
+    // A plugin's parameters (any RON value), which ron reads down to its own recursion limit.
+    let lists = format!(
+        "Scene(name: \"deep\", controllers: [(name: \"x\", params: {}",
+        "[".repeat(DEPTH)
+    );
+    let e = load_str("deep.ron", &lists).expect_err("too deep to load");
+    assert!(e.message.contains("recursion"), "{e}");
+
+    let dir = scratch("deep");
+    let spec = dir.join("spec.ron");
+    std::fs::write(&spec, nested("(parameters: ", DEPTH)).unwrap();
+    let e = shiftlab::batch::load_spec(&spec).expect_err("too deep to load");
+    assert!(e.file.ends_with("spec.ron"), "{e}");
+
+    // A gain table named by an otherwise good scene.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let good = std::fs::read_to_string(root.join("scenes/jeep_wj_45rfe_1_2_scheduled.ron"))
+        .expect("scheduled scene");
+    let text = good.replace("../calibration/gain_table.ron", "table.ron");
+    assert_ne!(text, good, "the scene names its table");
+    std::fs::write(dir.join("scene.ron"), text).unwrap();
+    std::fs::write(dir.join("table.ron"), nested("(entries: ", DEPTH)).unwrap();
+    let e = shiftlab::scene::load_file(&dir.join("scene.ron")).expect_err("bad table");
+    assert!(e.message.contains("table.ron"), "{e}");
+}

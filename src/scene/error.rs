@@ -202,6 +202,7 @@ impl<'a> SourceMap<'a> {
                 src: source,
                 pos: 0,
             },
+            depth: 0,
         }
         .value();
         SourceMap { file, source, root }
@@ -564,9 +565,18 @@ fn word_len(s: &str) -> usize {
     s.len()
 }
 
-/// Reads a value's span tree; `None` on text that is not RON.
+/// Deepest nesting of brackets the span tree follows. ron itself stops at 128 levels
+/// (`ron::Options::recursion_limit`), so no text that parses is deeper; the tree of a deeper text
+/// (read only to place ron's error) is given up rather than recursed into, which would overflow
+/// the stack at some ten thousand levels.
+pub const MAX_NESTING: usize = 256;
+
+/// Reads a value's span tree; `None` on text that is not RON or nests deeper than
+/// [`MAX_NESTING`].
 struct Parser<'s> {
     lex: Lexer<'s>,
+    /// Brackets open at the current position.
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -615,6 +625,17 @@ impl Parser<'_> {
     }
 
     fn composite(&mut self, start: usize, close: char) -> Option<Node> {
+        if self.depth >= MAX_NESTING {
+            return None;
+        }
+        self.depth += 1;
+        let node = self.entries(start, close);
+        self.depth -= 1;
+        node
+    }
+
+    /// The entries of a struct, tuple, list or map up to its `close`, as one node from `start`.
+    fn entries(&mut self, start: usize, close: char) -> Option<Node> {
         let mut entries = Vec::new();
         loop {
             if self.peek() == Some(Tok::Close(close)) {

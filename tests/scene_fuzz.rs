@@ -269,3 +269,73 @@ fn deep_nesting_is_an_error_not_a_stack_overflow() {
     let e = shiftlab::scene::load_file(&dir.join("scene.ron")).expect_err("bad table");
     assert!(e.message.contains("table.ron"), "{e}");
 }
+
+/// Sweep specs whose case counts overflow or would not fit in memory (a Latin hypercube of 5e9,
+/// a random sample of 1e12, a grid of 2^64 that wraps to 0 cases): each is an error when the spec
+/// is loaded, and `run_sweep` refuses one built in memory, before allocating anything per case.
+#[test]
+fn huge_case_counts_are_errors_not_aborts() {
+    let dir = scratch("huge");
+    let range = |steps: &str| {
+        format!(
+            "(path: \"bodies[vehicle].mass_kg\", values: Range(from: 1000.0, to: 2000.0, steps: {steps}))"
+        )
+    };
+    let specs = [
+        (
+            "lhs",
+            format!(
+                "(sampling: LatinHypercube(count: 5000000000, seed: 1), parameters: [{}])",
+                range("0")
+            ),
+            "more than",
+        ),
+        (
+            "random",
+            format!(
+                "(sampling: Random(count: 1000000000000, seed: 1), parameters: [{}])",
+                range("0")
+            ),
+            "more than",
+        ),
+        (
+            "grid",
+            format!(
+                "(sampling: Grid, parameters: [{}, {}])",
+                range("4294967296"),
+                range("4294967296")
+            ),
+            "overflows",
+        ),
+        (
+            "load_cases",
+            format!(
+                "(sampling: LatinHypercube(count: 9000000, seed: 1), load_cases: [{}], parameters: [{}])",
+                range("2"),
+                range("0")
+            ),
+            "more than",
+        ),
+    ];
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let (scene, _) = shiftlab::scene::load_file(&root.join("scenes/jeep_wj_45rfe_1_2.ron"))
+        .expect("default scene");
+    for (name, text, says) in specs {
+        let path = dir.join(format!("{name}.ron"));
+        std::fs::write(&path, &text).unwrap();
+        let e = shiftlab::batch::load_spec(&path).expect_err(name);
+        assert!(e.message.contains(says), "{name}: {e}");
+        let spec: shiftlab::batch::SweepSpec =
+            shiftlab::scene::parse_ron(name, &text).expect("parses");
+        let opts = shiftlab::batch::SweepOptions {
+            out: dir.join(name),
+            jobs: 1,
+            shard: (0, 1),
+            resume: false,
+            progress: false,
+            stop: None,
+        };
+        let e = shiftlab::batch::run_sweep(&scene, &spec, &opts).expect_err(name);
+        assert!(e.to_string().contains(says), "{name}: {e}");
+    }
+}

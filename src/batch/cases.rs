@@ -5,26 +5,76 @@ use super::spec::{Sampling, SweepSpec};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Number of cases of the sweep: load cases × sampled cases.
+/// Most cases one sweep may have. A sweep holds a few words per case while it runs (the ids still
+/// to run, whether each finished, and a Latin hypercube's stratum per case and parameter), so ten
+/// million cases take some hundreds of MB; ten million cases of 5 ms are also some 14 hours on one
+/// core. A larger study is several sweeps over parts of the ranges.
+pub const MAX_CASES: usize = 10_000_000;
+
+/// Number of cases of the sweep: load cases × sampled cases. Saturates at `usize::MAX` where the
+/// product overflows (a spec that [`checked_case_count`] rejects).
 pub fn case_count(spec: &SweepSpec) -> usize {
-    load_case_count(spec) * sampled_count(spec)
+    load_case_count(spec).saturating_mul(sampled_count(spec))
 }
 
-/// Number of load cases (the grid of `load_cases`; 1 without them).
+/// Number of load cases (the grid of `load_cases`; 1 without them), saturating like
+/// [`case_count`].
 pub fn load_case_count(spec: &SweepSpec) -> usize {
-    spec.load_cases
+    grid_count(&spec.load_cases).unwrap_or(usize::MAX)
+}
+
+/// Number of cases of the sweep, or why it cannot be run: a count that overflows, or more than
+/// [`MAX_CASES`].
+pub fn checked_case_count(spec: &SweepSpec) -> Result<usize, String> {
+    let sampled = match spec.sampling {
+        Sampling::Grid => grid_count(&spec.parameters),
+        Sampling::Random { count, .. } | Sampling::LatinHypercube { count, .. } => Some(count),
+    };
+    let total = grid_count(&spec.load_cases).and_then(|loads| loads.checked_mul(sampled?));
+    match total {
+        Some(n) if n <= MAX_CASES => Ok(n),
+        Some(n) => Err(format!(
+            "the sweep has {n} cases, more than the {MAX_CASES} one sweep may run: use fewer \
+             values, steps or samples, or split it into several sweeps over parts of the ranges"
+        )),
+        None => Err(format!(
+            "the sweep's case count ({}) overflows: use fewer values, steps or samples \
+             (one sweep may run at most {MAX_CASES} cases)",
+            count_formula(spec)
+        )),
+    }
+}
+
+/// The product of the grid sizes of `params`; `None` where it overflows.
+fn grid_count(params: &[super::spec::ParameterSpec]) -> Option<usize> {
+    params
         .iter()
-        .map(|p| p.values.grid_len())
-        .product()
+        .try_fold(1usize, |n, p| n.checked_mul(p.values.grid_len()))
+}
+
+/// How the case count is made up, for a message: `3 × 4294967296 × 4294967296`.
+fn count_formula(spec: &SweepSpec) -> String {
+    let mut factors: Vec<String> = spec
+        .load_cases
+        .iter()
+        .map(|p| p.values.grid_len().to_string())
+        .collect();
+    match spec.sampling {
+        Sampling::Grid => factors.extend(
+            spec.parameters
+                .iter()
+                .map(|p| p.values.grid_len().to_string()),
+        ),
+        Sampling::Random { count, .. } | Sampling::LatinHypercube { count, .. } => {
+            factors.push(count.to_string())
+        }
+    }
+    factors.join(" × ")
 }
 
 fn sampled_count(spec: &SweepSpec) -> usize {
     match spec.sampling {
-        Sampling::Grid => spec
-            .parameters
-            .iter()
-            .map(|p| p.values.grid_len())
-            .product(),
+        Sampling::Grid => grid_count(&spec.parameters).unwrap_or(usize::MAX),
         Sampling::Random { count, .. } | Sampling::LatinHypercube { count, .. } => count,
     }
 }
@@ -192,6 +242,52 @@ mod tests {
         assert_eq!(all[0], vec![0.0, 10.0]);
         assert_eq!(all[1], vec![0.0, 20.0]);
         assert_eq!(all[5], vec![1.0, 20.0]);
+    }
+
+    #[test]
+    fn a_count_that_overflows_or_is_too_large_is_an_error() {
+        let huge = |steps: usize| ParameterSpec {
+            path: "x".into(),
+            values: Values::Range {
+                from: 0.0,
+                to: 1.0,
+                steps,
+            },
+            label: None,
+        };
+        // 2^32 · 2^32 = 2^64 wraps to 0 in usize arithmetic; 2^32 · (2^32 + 1) · ... to 2^32.
+        let mut s = spec(Sampling::Grid);
+        s.parameters = vec![huge(1 << 32), huge(1 << 32)];
+        assert_eq!(case_count(&s), usize::MAX, "saturates, never wraps");
+        let e = checked_case_count(&s).unwrap_err();
+        assert!(
+            e.contains("overflows") && e.contains("4294967296 × 4294967296"),
+            "{e}"
+        );
+        s.parameters = vec![huge(3), huge((1 << 63) + 1)];
+        assert!(checked_case_count(&s).unwrap_err().contains("overflows"));
+        for sampling in [
+            Sampling::LatinHypercube {
+                count: 5_000_000_000,
+                seed: 1,
+            },
+            Sampling::Random {
+                count: 1_000_000_000_000,
+                seed: 1,
+            },
+        ] {
+            let e = checked_case_count(&spec(sampling)).unwrap_err();
+            assert!(e.contains("more than the 10000000"), "{e}");
+        }
+        // Load cases times samples.
+        let mut s = spec(Sampling::LatinHypercube {
+            count: MAX_CASES,
+            seed: 1,
+        });
+        assert_eq!(checked_case_count(&s), Ok(MAX_CASES));
+        s.load_cases = vec![huge(2)];
+        assert!(checked_case_count(&s).is_err());
+        assert_eq!(checked_case_count(&spec(Sampling::Grid)), Ok(6));
     }
 
     #[test]

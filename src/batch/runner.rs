@@ -176,6 +176,9 @@ pub fn run_sweep(
     opts: &SweepOptions,
 ) -> std::io::Result<SweepReport> {
     let started = Instant::now();
+    // A spec built in memory has not been through `load_spec`'s checks.
+    spec.validate()
+        .map_err(|m| std::io::Error::new(std::io::ErrorKind::InvalidInput, m))?;
     let paths = spec.set.iter().map(|s| s.path.as_str());
     crate::scene::paths::check_paths(
         base,

@@ -232,11 +232,11 @@ impl SweepSpec {
                 Values::List(_) => {}
             }
         }
-        match self.sampling {
-            Sampling::Random { count: 0, .. } | Sampling::LatinHypercube { count: 0, .. } => {
-                Err("sampling needs count >= 1".into())
-            }
-            _ => Ok(()),
+        if let Sampling::Random { count: 0, .. } | Sampling::LatinHypercube { count: 0, .. } =
+            self.sampling
+        {
+            return Err("sampling needs count >= 1".into());
         }
+        super::cases::checked_case_count(self).map(|_| ())
     }
 }

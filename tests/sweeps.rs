@@ -291,3 +291,46 @@ fn the_scheduled_scene_takes_the_nearest_entry_of_its_table() {
         assert_eq!(got, nearest.values, "load {load:?}");
     }
 }
+
+/// NaN, an infinity or a range whose span overflows made values that the journal wrote as `null`;
+/// those rows then read back as nothing, vanished from results.csv, and every `--resume` ran them
+/// again. They are errors when the spec is read.
+#[test]
+fn non_finite_values_are_rejected_when_the_spec_is_read() {
+    let mass = |values: &str| {
+        format!(r#"(parameters: [(path: "bodies[vehicle].mass_kg", values: {values})])"#)
+    };
+    let bad = [
+        (mass("List([2000.0, NaN])"), "value 1 of the list is NaN"),
+        (mass("List([inf])"), "value 0 of the list is inf"),
+        (
+            mass("Range(from: -inf, to: 1.0, steps: 3)"),
+            "range ends must be finite",
+        ),
+        (
+            mass("Range(from: -1e308, to: 1e308, steps: 3)"),
+            "spans more than the largest number",
+        ),
+        (
+            r#"(sampling: LatinHypercube(count: 4, seed: 1),
+                load_cases: [(path: "road.grade_rad", values: List([0.0, NaN]))],
+                parameters: [(path: "bodies[vehicle].mass_kg", values: Range(from: 1e3, to: 2e3, steps: 0))])"#
+                .to_string(),
+            "value 1 of the list is NaN",
+        ),
+        (
+            r#"(parameters: [(path: "bodies[vehicle].mass_kg", values: List([2000.0]))],
+                objective: (jerk_scale_m2_s5: 1.0, energy_scale_J: 1.0, max_shift_time_s: NaN))"#
+                .to_string(),
+            "max_shift_time_s",
+        ),
+    ];
+    let dir = out("non_finite");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (i, (text, says)) in bad.iter().enumerate() {
+        let path = dir.join(format!("spec{i}.ron"));
+        std::fs::write(&path, text).unwrap();
+        let e = shiftlab::batch::load_spec(&path).expect_err(text);
+        assert!(e.message.contains(says), "{text}: {e}");
+    }
+}

@@ -216,11 +216,29 @@ impl SweepSpec {
                 return Err(format!("{}: a load-case range needs steps >= 1", p.path));
             }
         }
+        if let Some(t) = self.objective.as_ref().and_then(|o| o.max_shift_time_s)
+            && !(t > 0.0 && t.is_finite())
+        {
+            return Err(format!(
+                "objective: max_shift_time_s must be a positive time in s, got {t}"
+            ));
+        }
         for p in self.all_parameters() {
             match &p.values {
                 Values::Range { from, to, steps } => {
                     if !from.is_finite() || !to.is_finite() {
-                        return Err(format!("{}: range ends must be finite", p.path));
+                        return Err(format!(
+                            "{}: range ends must be finite numbers, got {from} and {to}",
+                            p.path
+                        ));
+                    }
+                    // Values are `from + (to - from)·u`: a span that overflows makes them ±inf.
+                    if !(to - from).is_finite() {
+                        return Err(format!(
+                            "{}: the range from {from} to {to} spans more than the largest \
+                             number; narrow it",
+                            p.path
+                        ));
                     }
                     if matches!(self.sampling, Sampling::Grid) && *steps == 0 {
                         return Err(format!("{}: a grid range needs steps >= 1", p.path));
@@ -229,7 +247,15 @@ impl SweepSpec {
                 Values::List(v) if v.is_empty() => {
                     return Err(format!("{}: empty list of values", p.path));
                 }
-                Values::List(_) => {}
+                Values::List(v) => {
+                    if let Some((k, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                        return Err(format!(
+                            "{}: value {k} of the list is {x}; every value must be a finite \
+                             number",
+                            p.path
+                        ));
+                    }
+                }
             }
         }
         if let Sampling::Random { count: 0, .. } | Sampling::LatinHypercube { count: 0, .. } =

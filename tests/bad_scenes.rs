@@ -622,3 +622,16 @@ fn nan_is_no_number() {
         &["expected a number, found `NaN`"],
     );
 }
+
+#[test]
+fn a_run_shorter_than_one_tick() {
+    // 0.4 ms at a 1 ms tick was zero ticks: "simulated 0.000 s", exit 0.
+    let text = variant("duration_s: 6.0", "duration_s: 0.0004");
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "duration_s: 0.0004"),
+        "solver.duration_s",
+        &["at least one control tick", "0.001"],
+    );
+}

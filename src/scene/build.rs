@@ -109,6 +109,14 @@ impl Builder<'_> {
             ),
         )?;
         check(
+            solver.duration_s >= solver.tick_s,
+            "duration_s",
+            format!(
+                "expected a run of at least one control tick (tick_s = {} s), got {} s",
+                solver.tick_s, solver.duration_s
+            ),
+        )?;
+        check(
             solver.rtol > 1e-14 && solver.rtol < 0.1,
             "rtol",
             format!(

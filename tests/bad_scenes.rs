@@ -635,3 +635,59 @@ fn a_run_shorter_than_one_tick() {
         &["at least one control tick", "0.001"],
     );
 }
+
+#[test]
+fn a_start_speed_the_couplings_contradict() {
+    // A grounded member given a start speed started at 0 without a word.
+    let text = variant(
+        r#"(name: "wheel", inertia_kgm2: 10.0),"#,
+        r#"(name: "wheel", inertia_kgm2: 10.0), (name: "parked", inertia_kgm2: 0.1, speed_rpm: 700), "#,
+    )
+    .replacen(
+        r#"Gear(name: "final_drive""#,
+        r#"Ground(name: "park_lock", member: "parked"), Gear(name: "final_drive""#,
+        1,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "speed_rpm: 700), "),
+        "parked.speed_rpm",
+        &[
+            "start speed of 73.30",
+            "(`park_lock`)",
+            "start it at 0 rad/s",
+        ],
+    );
+    // Two sides of a gear that disagree: the wheel at 10 rad/s, the axle input (geared 3.73:1)
+    // at rest.
+    let text = variant(
+        r#"(name: "wheel", inertia_kgm2: 10.0)"#,
+        r#"(name: "wheel", inertia_kgm2: 10.0, speed_rad_s: 10.0)"#,
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, "speed_rad_s: 10.0"),
+        "wheel.speed_rad_s",
+        &[
+            "`final_drive`",
+            "give the members it is coupled to start speeds that agree",
+        ],
+    );
+    // Speeds that agree with the gear are kept.
+    let text = variant(
+        r#"(name: "wheel", inertia_kgm2: 10.0)"#,
+        r#"(name: "wheel", inertia_kgm2: 10.0, speed_rad_s: 10.0)"#,
+    )
+    .replacen(
+        r#"(name: "axle_input", inertia_kgm2: 0.025)"#,
+        r#"(name: "axle_input", inertia_kgm2: 0.025, speed_rad_s: 37.3)"#,
+        1,
+    );
+    let (scene, built) = load_str("good.ron", &text).unwrap_or_else(|e| panic!("{e}"));
+    let sim = Simulation::new(&scene, built).unwrap_or_else(|e| panic!("{e}"));
+    let plant = &sim.world.resource::<shiftlab::sim::resources::PlantRes>().0;
+    let wheel = plant.net.member("wheel").unwrap();
+    assert!((plant.speeds()[wheel] - 10.0).abs() < 1e-12);
+}

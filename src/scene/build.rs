@@ -328,6 +328,7 @@ impl Builder<'_> {
             ));
         }
         self.consistent(&mut net, &coupling_ends)?;
+        super::start_speeds::check(s, self.map, &net, &speeds)?;
         if let Some(tx) = &s.transmission {
             self.transmission(&net, &channels, tx)?;
         }

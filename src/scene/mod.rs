@@ -6,6 +6,7 @@ pub mod load;
 pub mod paths;
 pub mod schedule;
 pub mod schema;
+pub mod start_speeds;
 
 pub use build::BuiltScene;
 pub use error::SceneError;

@@ -185,7 +185,7 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
     }
     match &result.error {
         Some(e) => {
-            eprintln!("error: the run stopped early: {e}");
+            eprintln!("error: the run failed: {e}");
             ExitCode::FAILURE
         }
         None => ExitCode::SUCCESS,
@@ -395,7 +395,7 @@ fn compare(
         };
         let result = sim.run();
         if let Some(e) = &result.error {
-            eprintln!("error: {}: the run stopped early: {e}", path.display());
+            eprintln!("error: {}: the run failed: {e}", path.display());
             return ExitCode::FAILURE;
         }
         let summary = Summary::from_run(&scene, &result);

@@ -213,3 +213,30 @@ fn solver_limits_out_of_range_are_scene_errors() {
     assert_eq!(e.field, "solver.duration_s", "{e}");
     assert!(e.message.contains("at most 1e8 control ticks"), "{e}");
 }
+
+#[test]
+fn a_run_whose_energy_balance_does_not_close_fails() {
+    // Dormand–Prince at rtol 0.09 over the stiff launch: the run reaches its end, but 170 % of
+    // the engine's work is unaccounted for. It used to exit 0, printing the residual itself.
+    let loose = variant(
+        SOLVER,
+        "solver: (method: Explicit, duration_s: 6.0, tick_s: 0.001, rtol: 0.09, atol: 0.9)",
+    );
+    let r = run(&loose);
+    assert!(r.energy.relative_residual > 0.5, "{:?}", r.energy);
+    assert_eq!(r.end_time_s, 6.0, "the run reached its end");
+    let e = r.error.expect("the result cannot be trusted");
+    assert_eq!(time_of(&e), 6.0);
+    for says in [
+        "energy balance does not close",
+        "solver.max_energy_residual",
+        "rtol",
+    ] {
+        assert!(e.contains(says), "`{e}` should say `{says}`");
+    }
+    // The scene may accept it, knowingly.
+    let accepted = run(&loose.replace("atol: 0.9)", "atol: 0.9, max_energy_residual: 10.0)"));
+    assert_eq!(accepted.error, None);
+    // The default scene is far inside the default limit.
+    assert_eq!(run(JEEP).error, None);
+}

@@ -29,7 +29,7 @@ pub struct Summary {
     pub scene: String,
     /// Simulated end time, s.
     pub end_time_s: f64,
-    /// Why the run stopped early, if it did.
+    /// Why the run stopped early, or why its result cannot be trusted, if either.
     pub error: Option<String>,
     /// Network events.
     pub events: Vec<LoggedEvent>,

@@ -34,6 +34,8 @@ pub struct BuiltScene {
     pub duration_s: f64,
     /// Record every this many ticks.
     pub record_every: usize,
+    /// Largest relative energy residual the run may end with.
+    pub max_energy_residual: f64,
 }
 
 /// Builds the network of `scene`, reporting errors against `map`.
@@ -171,6 +173,14 @@ impl Builder<'_> {
             format!(
                 "expected a positive window in s, got {}",
                 solver.zeno_window_s
+            ),
+        )?;
+        check(
+            solver.max_energy_residual > 0.0,
+            "max_energy_residual",
+            format!(
+                "expected a positive relative residual, got {}",
+                solver.max_energy_residual
             ),
         )?;
         check(
@@ -353,6 +363,7 @@ impl Builder<'_> {
             tick_s: solver.tick_s,
             duration_s: solver.duration_s,
             record_every: solver.record_every,
+            max_energy_residual: solver.max_energy_residual,
         })
     }
 

@@ -99,6 +99,14 @@ pub struct SolverSpec {
     /// Window for `zeno_events`, s.
     #[serde(default = "default_zeno_window")]
     pub zeno_window_s: f64,
+    /// Largest relative energy residual (`relative_residual` in summary.json) a run may end
+    /// with; beyond it the run fails, its figures not to be trusted.
+    #[serde(default = "default_max_energy_residual")]
+    pub max_energy_residual: f64,
+}
+
+fn default_max_energy_residual() -> f64 {
+    1e-3
 }
 
 fn default_max_step() -> f64 {

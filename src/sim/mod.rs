@@ -2,6 +2,7 @@
 //! per case; a single-threaded executor runs the schedule once per control tick:
 //! sensors → shift logic → actuators → plant step → phase machine → recorder.
 
+pub mod checks;
 mod executor;
 pub mod resources;
 pub mod systems;

@@ -53,7 +53,7 @@ pub struct RunResult {
     pub energy: EnergyBalance,
     /// Solver work.
     pub stats: SolverStats,
-    /// Why the run stopped early, if it did.
+    /// Why the run stopped early, or why its result cannot be trusted, if either.
     pub error: Option<String>,
     /// Names of the friction elements (indices of the energies in `shift.boundaries`).
     pub friction_names: Vec<String>,
@@ -339,6 +339,9 @@ impl Simulation {
         world.init_resource::<Sensors>();
         world.insert_resource(EventLog::default());
         world.insert_resource(RunStatus::default());
+        world.insert_resource(super::checks::EndChecks {
+            max_energy_residual: built.max_energy_residual,
+        });
 
         let mut schedule = Schedule::default();
         schedule.configure_sets(
@@ -492,6 +495,13 @@ impl Simulation {
             .world
             .remove_resource::<Recorder>()
             .expect("recorder resource");
+        let energy = plant.energy_balance();
+        let stopped = self
+            .world
+            .remove_resource::<RunStatus>()
+            .and_then(|s| s.error);
+        let checks = self.world.get_resource::<super::checks::EndChecks>();
+        let error = stopped.or_else(|| checks.and_then(|c| c.verdict(end, &energy)));
         RunResult {
             trace: rec.trace,
             events: self
@@ -500,12 +510,9 @@ impl Simulation {
                 .unwrap_or_default()
                 .0,
             shift,
-            energy: plant.energy_balance(),
+            energy,
             stats: plant.stats(),
-            error: self
-                .world
-                .remove_resource::<RunStatus>()
-                .and_then(|s| s.error),
+            error,
             friction_names: plant.net.frictions.iter().map(|f| f.name.clone()).collect(),
             end_time_s: end,
             quality: self

@@ -293,6 +293,14 @@ fn sweep(
         );
         return ExitCode::from(130);
     }
+    if report.all_failed() {
+        eprintln!(
+            "error: all {} cases failed (their errors are in the error column of {})",
+            report.finished,
+            report.results.display()
+        );
+        return ExitCode::FAILURE;
+    }
     ExitCode::SUCCESS
 }
 

@@ -52,6 +52,14 @@ pub struct SweepReport {
     pub interrupted: bool,
 }
 
+impl SweepReport {
+    /// True when cases finished and every one of them failed: then the sweep has no result to
+    /// use, and must not end as a success.
+    pub fn all_failed(&self) -> bool {
+        self.finished > 0 && self.failed == self.finished
+    }
+}
+
 /// The copy of the spec a sweep folder keeps, so that `merge` and `--resume` know its columns and
 /// can refuse folders of another sweep.
 pub fn spec_path(out: &Path) -> PathBuf {

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use shiftlab::output::summary::Summary;
 use shiftlab::sim::Simulation;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -338,7 +339,7 @@ fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots
         match ron::ser::to_string_pretty(&table, pretty) {
             Ok(text) => {
                 let path = dir.join("gain_table.ron");
-                match shiftlab::output::write_atomically(&path, |tmp| std::fs::write(tmp, text)) {
+                match shiftlab::output::write_atomically(&path, |w| w.write_all(text.as_bytes())) {
                     Ok(()) => println!("wrote {}", path.display()),
                     Err(e) => eprintln!("warning: {}: {e}", path.display()),
                 }
@@ -436,7 +437,7 @@ fn compare(
             ("compare.md", &markdown),
             ("compare.csv", &compare::csv(&rows)),
         ] {
-            shiftlab::output::write_atomically(&dir.join(file), |tmp| std::fs::write(tmp, text))?;
+            shiftlab::output::write_atomically(&dir.join(file), |w| w.write_all(text.as_bytes()))?;
         }
         Ok(())
     });

@@ -74,3 +74,93 @@ fn a_sweep_whose_every_case_fails_exits_non_zero() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+fn default_scene() -> String {
+    root()
+        .join("scenes/jeep_wj_45rfe_1_2.ron")
+        .display()
+        .to_string()
+}
+
+/// Names in `dir` that look like temporary files.
+fn temporary_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".tmp"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Links planted where a run writes (the old fixed temporary names, the outputs themselves)
+/// leave the files they point to alone: every output is written to a new file of its own and
+/// renamed over the link.
+#[cfg(unix)]
+#[test]
+fn planted_links_in_the_output_folder_are_never_followed() {
+    let dir = scratch("links");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let planted = [
+        "trace.tmp",
+        "summary.tmp",
+        "trace.csv",
+        "summary.json",
+        "output_torque.png",
+    ];
+    for name in planted {
+        let victim = dir.join(format!("victim_{name}"));
+        std::fs::write(&victim, "precious").unwrap();
+        std::os::unix::fs::symlink(&victim, out.join(name)).unwrap();
+    }
+    let o = shiftlab(
+        &["run", &default_scene(), "--out", out.to_str().unwrap()],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in planted {
+        let victim = dir.join(format!("victim_{name}"));
+        assert_eq!(
+            std::fs::read_to_string(&victim).unwrap(),
+            "precious",
+            "{name} was followed"
+        );
+    }
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert!(trace.starts_with("time_s,phase,"));
+    let mut left = temporary_files(&out);
+    left.sort();
+    assert_eq!(left, ["summary.tmp", "trace.tmp"], "only the planted links");
+}
+
+/// A write that fails half-way (here a file-size limit, as a full disk would) leaves no
+/// temporary file behind and fails the run.
+#[cfg(unix)]
+#[test]
+fn a_failed_write_leaves_no_temporary_file() {
+    let dir = scratch("full");
+    let out = dir.join("out");
+    // 200 blocks of 512 or 1024 bytes: far less than the 3 MB trace. SIGXFSZ ignored, so the
+    // write fails with EFBIG instead of killing the process.
+    let script = format!(
+        "ulimit -f 200; trap '' XFSZ; exec '{}' run '{}' --out '{}' --no-plots",
+        env!("CARGO_BIN_EXE_shiftlab"),
+        default_scene(),
+        out.display()
+    );
+    let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    assert!(!o.status.success(), "the write cannot have succeeded");
+    assert!(stderr(&o).contains("error"), "{}", stderr(&o));
+    assert!(
+        temporary_files(&out).is_empty(),
+        "{:?}",
+        temporary_files(&out)
+    );
+    assert!(
+        !out.join("trace.csv").exists(),
+        "no half trace under the real name"
+    );
+}

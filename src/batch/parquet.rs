@@ -162,12 +162,12 @@ pub fn write_parquet_rows(
     parameter_columns: &[String],
     rows: impl Iterator<Item = std::io::Result<CaseResult>>,
 ) -> std::io::Result<()> {
-    let tmp = path.with_extension("parquet.tmp");
+    let mut tmp = crate::output::TempFile::create(path)?;
     {
         let schema = Arc::new(schema(parameter_columns).map_err(io_err)?);
         let props = Arc::new(WriterProperties::builder().build());
         // The writer buffers what it writes itself.
-        let file = std::fs::File::create(&tmp)?;
+        let file = tmp.file();
         let mut writer = SerializedFileWriter::new(file, schema, props).map_err(io_err)?;
         let n_params = parameter_columns.len();
         let mut columns = Columns::new(n_params + Figures::COLUMNS.len());
@@ -178,9 +178,9 @@ pub fn write_parquet_rows(
             }
         }
         columns.flush(&mut writer).map_err(io_err)?;
-        writer.into_inner().map_err(io_err)?.sync_all()?;
+        writer.into_inner().map_err(io_err)?;
     }
-    std::fs::rename(tmp, path)
+    tmp.commit_synced()
 }
 
 /// Writes `results.parquet` from `rows`: sorted by id, the first row of each id, like

@@ -276,9 +276,7 @@ fn write_csv_rows(
     parameter_columns: &[String],
     rows: impl Iterator<Item = std::io::Result<CaseResult>>,
 ) -> std::io::Result<()> {
-    let tmp = path.with_extension("csv.tmp");
-    {
-        let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+    crate::output::write_atomically_synced(path, |out| {
         write!(out, "id")?;
         for c in parameter_columns {
             write!(out, ",{}", csv_field(c))?;
@@ -303,8 +301,6 @@ fn write_csv_rows(
                 csv_field(r.error.as_deref().unwrap_or(""))
             )?;
         }
-        out.flush()?;
-        out.get_ref().sync_all()?;
-    }
-    std::fs::rename(tmp, path)
+        Ok(())
+    })
 }

@@ -68,7 +68,7 @@ pub fn spec_path(out: &Path) -> PathBuf {
 
 fn write_spec(out: &Path, spec: &SweepSpec) -> std::io::Result<()> {
     let text = serde_json::to_string_pretty(spec).map_err(std::io::Error::other)?;
-    crate::output::write_atomically(&spec_path(out), |tmp| std::fs::write(tmp, text))
+    crate::output::write_atomically(&spec_path(out), |w| w.write_all(text.as_bytes()))
 }
 
 /// Reads the spec a sweep folder was run with.
@@ -77,11 +77,9 @@ pub fn read_folder_spec(out: &Path) -> std::io::Result<SweepSpec> {
     serde_json::from_str(&text).map_err(std::io::Error::other)
 }
 
-/// Writes a whole journal: to `journal.jsonl.tmp`, synced, then renamed over `path`.
+/// Writes a whole journal through a temporary file, synced, then renamed over `path`.
 fn write_journal(path: &Path, rows: &[CaseResult]) -> std::io::Result<()> {
-    let tmp = path.with_extension("jsonl.tmp");
-    {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+    crate::output::write_atomically_synced(path, |f| {
         for r in rows {
             writeln!(
                 f,
@@ -89,10 +87,8 @@ fn write_journal(path: &Path, rows: &[CaseResult]) -> std::io::Result<()> {
                 serde_json::to_string(r).map_err(std::io::Error::other)?
             )?;
         }
-        f.flush()?;
-        f.get_ref().sync_all()?;
-    }
-    std::fs::rename(tmp, path)
+        Ok(())
+    })
 }
 
 /// The journal of a sweep folder.
@@ -212,9 +208,7 @@ pub fn run_sweep(
     let mut finished: HashMap<usize, bool> = HashMap::new();
     // Rewrite the journal from its complete lines (resume) or start it empty, so that a cut-off
     // last line (a kill during a write) is gone before new lines are appended.
-    {
-        let tmp = journal.with_extension("jsonl.tmp");
-        let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+    crate::output::write_atomically_synced(&journal, |out| {
         if opts.resume && journal.exists() {
             use std::io::BufRead;
             let reader = std::io::BufReader::new(std::fs::File::open(&journal)?);
@@ -228,11 +222,8 @@ pub fn run_sweep(
                 }
             }
         }
-        out.flush()?;
-        out.get_ref().sync_all()?;
-        drop(out);
-        std::fs::rename(&tmp, &journal)?;
-    }
+        Ok(())
+    })?;
     let pending: Vec<usize> = ids
         .iter()
         .copied()
@@ -244,7 +235,7 @@ pub fn run_sweep(
         .build()
         .map_err(std::io::Error::other)?;
     let (tx, rx) = mpsc::channel::<CaseResult>();
-    let mut file = std::fs::OpenOptions::new().append(true).open(&journal)?;
+    let mut file = crate::output::files::open_append(&journal)?;
     let progress = Progress::new(pending.len(), opts.progress);
     let mut ran = 0;
     std::thread::scope(|scope| -> std::io::Result<()> {

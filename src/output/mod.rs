@@ -1,14 +1,17 @@
 //! What a run leaves behind for people and tools: `trace.csv`, `summary.json` and PNG plots.
 
 pub mod compare;
+pub mod files;
 pub mod plots;
 pub mod summary;
 pub mod trace;
 
+pub use files::{OutputLock, TempFile, write_atomically, write_atomically_synced};
 pub use summary::Summary;
 pub use trace::{PhaseInterval, Trace};
 
 use crate::sim::RunResult;
+use std::io::Write;
 use std::path::Path;
 
 /// Writes `trace.csv`, `summary.json` and (if `plots`) the PNG plots into `dir`; returns the
@@ -21,10 +24,10 @@ pub fn write_run(
 ) -> std::io::Result<Vec<String>> {
     std::fs::create_dir_all(dir)?;
     let mut files = Vec::new();
-    write_atomically(&dir.join("trace.csv"), |p| run.trace.write_csv(p))?;
+    write_atomically(&dir.join("trace.csv"), |w| run.trace.write_csv_to(w))?;
     files.push("trace.csv".to_string());
     let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
-    write_atomically(&dir.join("summary.json"), |p| std::fs::write(p, &json))?;
+    write_atomically(&dir.join("summary.json"), |w| w.write_all(json.as_bytes()))?;
     files.push("summary.json".to_string());
     if plots {
         let phases: Vec<PhaseInterval> = summary
@@ -42,14 +45,4 @@ pub fn write_run(
         );
     }
     Ok(files)
-}
-
-/// Writes through a temporary file and renames it, so a reader never sees half a file.
-pub fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&Path) -> std::io::Result<()>,
-) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
-    write(&tmp)?;
-    std::fs::rename(&tmp, path)
 }

@@ -439,8 +439,45 @@ fn draw_figure(
         return Ok(false);
     }
     ensure_font()?;
+    // Drawn in memory and written through the folder's temporary files: plotters' own writer
+    // would open `path` as it is, through a link planted there.
+    let mut pixels = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+    draw_panels(
+        &mut pixels,
+        path,
+        title,
+        x_label,
+        panels,
+        shaded,
+        (x_lo, x_hi),
+    )?;
+    write_png(path, &pixels).map_err(|e| fail(path, e))?;
+    Ok(true)
+}
 
-    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
+/// Encodes RGB `pixels` of `WIDTH` × `HEIGHT` as the PNG file `path`.
+fn write_png(path: &Path, pixels: &[u8]) -> std::io::Result<()> {
+    use image::ImageEncoder;
+    super::files::write_atomically(path, |w| {
+        image::codecs::png::PngEncoder::new(w)
+            .write_image(pixels, WIDTH, HEIGHT, image::ColorType::Rgb8)
+            .map_err(std::io::Error::other)
+    })
+}
+
+/// Draws the figure of [`draw_figure`] over the x range `(x_lo, x_hi)` into `pixels`; `path`
+/// names the file in errors.
+fn draw_panels(
+    pixels: &mut [u8],
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+    shaded: &[PhaseInterval],
+    (x_lo, x_hi): (f64, f64),
+) -> Result<(), PlotError> {
+    let in_window = |x: f64| x >= x_lo && x <= x_hi;
+    let root = BitMapBackend::with_buffer(pixels, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(path, e))?;
     // The title is laid out by `draw_label` (see `FontMetrics` for why not `titled`).
     draw_label(
@@ -615,7 +652,7 @@ fn draw_figure(
     }
     draw_legend(&legend_area, &legend).map_err(|e| fail(path, e))?;
     root.present().map_err(|e| fail(path, e))?;
-    Ok(true)
+    Ok(())
 }
 
 /// The chart type of every panel: f64 on both axes.

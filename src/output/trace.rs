@@ -122,8 +122,11 @@ impl Trace {
     /// `time_s`. Numbers are written in Rust's shortest round-trip form, so a rerun that produces the
     /// same numbers produces the same bytes.
     pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
-        let file = std::fs::File::create(path)?;
-        let mut out = std::io::BufWriter::new(file);
+        super::files::write_atomically(path, |out| self.write_csv_to(out))
+    }
+
+    /// Writes the trace as CSV into `out` (see [`Trace::write_csv`]).
+    pub fn write_csv_to(&self, out: &mut impl Write) -> std::io::Result<()> {
         write!(out, "time_s,phase")?;
         for name in &self.names[1..] {
             write!(out, ",{name}")?;

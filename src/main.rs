@@ -1,6 +1,7 @@
 //! The `shiftlab` command line: run a scene, check a scene.
 
 use clap::{Parser, Subcommand};
+use shiftlab::output::OutputLock;
 use shiftlab::output::summary::Summary;
 use shiftlab::sim::Simulation;
 use std::io::Write;
@@ -164,12 +165,21 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
             return ExitCode::FAILURE;
         }
     };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+    // Held until the files are written: a second run into the folder stops here, before it
+    // simulates anything.
+    let folder = match OutputLock::acquire(&dir) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let started = std::time::Instant::now();
     let result = sim.run();
     let elapsed = started.elapsed();
-    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
     let summary = Summary::from_run(&scene, &result);
-    match shiftlab::output::write_run(&dir, &result, &summary, !no_plots) {
+    match shiftlab::output::write_run(folder.dir(), &result, &summary, !no_plots) {
         Ok(files) => {
             println!("{}", summary.headline());
             println!(
@@ -261,6 +271,18 @@ fn sweep(
             eprintln!("\nstopping: finishing the running cases (Ctrl-C again to quit now)");
         });
     }
+    if let Err(e) = shiftlab::batch::check_sweep(&scene, &spec) {
+        eprintln!("error: sweep: {e}");
+        return ExitCode::FAILURE;
+    }
+    // Held until the plots and the gain table are written too.
+    let folder = match OutputLock::acquire(&out) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let opts = shiftlab::batch::SweepOptions {
         out: out.clone(),
         jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
@@ -269,7 +291,7 @@ fn sweep(
         progress: true,
         stop: Some(stop),
     };
-    let report = match shiftlab::batch::run_sweep(&scene, &spec, &opts) {
+    let report = match shiftlab::batch::run_sweep_in(&scene, &spec, &opts, &folder) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: sweep into {}: {e}", out.display());
@@ -365,7 +387,14 @@ fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots
 }
 
 fn merge(shards: &[PathBuf], out: &std::path::Path, no_plots: bool) -> ExitCode {
-    match shiftlab::batch::merge(shards, out) {
+    let folder = match OutputLock::acquire(out) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match shiftlab::batch::merge_into(shards, &folder) {
         Ok(n) => {
             println!(
                 "merged {n} cases from {} folders into {}",
@@ -391,6 +420,15 @@ fn compare(
     no_plots: bool,
 ) -> ExitCode {
     use shiftlab::output::compare;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join("compare"));
+    // Held until the plots are written; taken before the runs, so a busy folder costs no run.
+    let _folder = match OutputLock::acquire(&dir) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let mut runs = Vec::new();
     for path in paths {
         let loaded = shiftlab::scene::load_file(path)
@@ -431,15 +469,13 @@ fn compare(
     let rows = compare::rows(&compared);
     let markdown = compare::markdown(&rows);
     println!("{markdown}");
-    let dir = out.unwrap_or_else(|| PathBuf::from("out").join("compare"));
-    let written = std::fs::create_dir_all(&dir).and_then(|()| {
-        for (file, text) in [
-            ("compare.md", &markdown),
-            ("compare.csv", &compare::csv(&rows)),
-        ] {
-            shiftlab::output::write_atomically(&dir.join(file), |w| w.write_all(text.as_bytes()))?;
-        }
-        Ok(())
+    let written = [
+        ("compare.md", &markdown),
+        ("compare.csv", &compare::csv(&rows)),
+    ]
+    .into_iter()
+    .try_for_each(|(file, text)| {
+        shiftlab::output::write_atomically(&dir.join(file), |w| w.write_all(text.as_bytes()))
     });
     if let Err(e) = written {
         eprintln!("error: writing into {}: {e}", dir.display());

@@ -164,3 +164,106 @@ fn a_failed_write_leaves_no_temporary_file() {
         "no half trace under the real name"
     );
 }
+
+/// Four runs started at once into one folder: each either writes the whole run or stops at
+/// once saying the folder is in use; none exits 0 with another's half-written files (they used
+/// to share `trace.tmp`: ENOENT, or exit 0 with a trace cut short or full of NUL bytes).
+#[test]
+fn concurrent_runs_into_one_folder_never_mix() {
+    let dir = scratch("concurrent");
+    let reference = dir.join("reference");
+    let o = shiftlab(
+        &[
+            "run",
+            &default_scene(),
+            "--out",
+            reference.to_str().unwrap(),
+            "--no-plots",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("shared");
+    let children: Vec<std::process::Child> = (0..4)
+        .map(|_| {
+            Command::new(env!("CARGO_BIN_EXE_shiftlab"))
+                .args(["run", &default_scene(), "--out", out.to_str().unwrap()])
+                .arg("--no-plots")
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let mut succeeded = 0;
+    for child in children {
+        let o = child.wait_with_output().unwrap();
+        if o.status.success() {
+            succeeded += 1;
+        } else {
+            assert!(
+                stderr(&o).contains("in use by another shiftlab"),
+                "{}",
+                stderr(&o)
+            );
+        }
+    }
+    assert!(succeeded >= 1);
+    for file in ["trace.csv", "summary.json"] {
+        assert_eq!(
+            std::fs::read(out.join(file)).unwrap(),
+            std::fs::read(reference.join(file)).unwrap(),
+            "{file} is one whole run's"
+        );
+    }
+}
+
+/// A folder held by another writer (here this test) is refused by `run`, `sweep` and `merge`
+/// before they touch anything in it.
+#[test]
+fn a_folder_in_use_is_refused_before_anything_runs() {
+    let dir = scratch("in_use");
+    let out = dir.join("busy");
+    let held = shiftlab::output::OutputLock::acquire(&out).unwrap();
+    std::fs::write(out.join("journal.jsonl"), "earlier\n").unwrap();
+    let spec = dir.join("spec.ron");
+    std::fs::write(
+        &spec,
+        r#"(parameters: [(path: "bodies[vehicle].mass_kg", values: List([2000.0]))])"#,
+    )
+    .unwrap();
+    let out_s = out.to_str().unwrap();
+    let scene = default_scene();
+    let commands: [Vec<&str>; 3] = [
+        vec!["run", &scene, "--out", out_s],
+        vec![
+            "sweep",
+            &scene,
+            "--spec",
+            spec.to_str().unwrap(),
+            "--out",
+            out_s,
+        ],
+        vec!["merge", dir.to_str().unwrap(), "--out", out_s],
+    ];
+    for args in commands {
+        let started = std::time::Instant::now();
+        let o = shiftlab(&args, &dir);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(
+            stderr(&o).contains("in use by another shiftlab"),
+            "{}",
+            stderr(&o)
+        );
+        assert!(
+            started.elapsed().as_secs() < 5,
+            "{args:?} ran before refusing"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.join("journal.jsonl")).unwrap(),
+        "earlier\n"
+    );
+    assert!(!out.join("trace.csv").exists());
+    drop(held);
+}

@@ -13,7 +13,9 @@ pub mod spec;
 pub use crate::scene::schedule::{GainEntry, GainTable};
 pub use best::{Best, best_per_load_case, gain_table};
 pub use results::{CaseResult, Figures, Status};
-pub use runner::{SweepOptions, SweepReport, merge, run_case, run_sweep};
+pub use runner::{
+    SweepOptions, SweepReport, check_sweep, merge, merge_into, run_case, run_sweep, run_sweep_in,
+};
 pub use spec::{ParameterSpec, Sampling, Setting, SweepSpec, Values};
 
 /// Reads a sweep spec file; errors carry file, line, column and field.

@@ -6,7 +6,7 @@ use super::results::{
     CaseResult, Figures, Status, read_journal, write_csv, write_csv_from_journal,
 };
 use super::spec::SweepSpec;
-use crate::output::Summary;
+use crate::output::{OutputLock, Summary};
 use crate::scene::Scene;
 use crate::sim::Simulation;
 use std::collections::{HashMap, HashSet};
@@ -172,15 +172,9 @@ fn guarded(id: usize, params: Vec<f64>, body: impl FnOnce() -> CaseOutcome) -> C
     }
 }
 
-/// Runs the sweep `spec` over `base`, writing `journal.jsonl` as cases finish and `results.csv`
-/// (and with the `parquet` feature `results.parquet`) at the end.
-pub fn run_sweep(
-    base: &Scene,
-    spec: &SweepSpec,
-    opts: &SweepOptions,
-) -> std::io::Result<SweepReport> {
-    let started = Instant::now();
-    // A spec built in memory has not been through `load_spec`'s checks.
+/// Checks what can be checked of a sweep before it starts (and before its folder is made): the
+/// spec (one built in memory has not been through `load_spec`'s checks) and its paths into `base`.
+pub fn check_sweep(base: &Scene, spec: &SweepSpec) -> std::io::Result<()> {
     spec.validate()
         .map_err(|m| std::io::Error::new(std::io::ErrorKind::InvalidInput, m))?;
     let paths = spec.set.iter().map(|s| s.path.as_str());
@@ -188,8 +182,33 @@ pub fn run_sweep(
         base,
         paths.chain(spec.all_parameters().map(|p| p.path.as_str())),
     )
-    .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
-    std::fs::create_dir_all(&opts.out)?;
+    .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))
+}
+
+/// Runs the sweep `spec` over `base`, writing `journal.jsonl` as cases finish and `results.csv`
+/// (and with the `parquet` feature `results.parquet`) at the end. The output folder is locked
+/// for the sweep: another writer into it stops at once.
+pub fn run_sweep(
+    base: &Scene,
+    spec: &SweepSpec,
+    opts: &SweepOptions,
+) -> std::io::Result<SweepReport> {
+    check_sweep(base, spec)?;
+    let folder = OutputLock::acquire(&opts.out)?;
+    run_sweep_in(base, spec, opts, &folder)
+}
+
+/// [`run_sweep`] into `folder`, the lock of `opts.out` that the caller holds (and keeps while it
+/// writes the plots and the gain table after the sweep).
+pub fn run_sweep_in(
+    base: &Scene,
+    spec: &SweepSpec,
+    opts: &SweepOptions,
+    folder: &OutputLock,
+) -> std::io::Result<SweepReport> {
+    let started = Instant::now();
+    debug_assert_eq!(folder.dir(), opts.out.as_path());
+    check_sweep(base, spec)?;
     if opts.resume
         && let Ok(previous) = read_folder_spec(&opts.out)
         && previous != *spec
@@ -348,8 +367,16 @@ impl Progress {
 }
 
 /// Merges the journals of shard folders into `out/results.csv` (and its journal and spec). Every
-/// folder must hold the same spec; a case found in several shards is taken once.
+/// folder must hold the same spec; a case found in several shards is taken once. `out` is locked
+/// while it is written.
 pub fn merge(shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
+    let folder = OutputLock::acquire(out)?;
+    merge_into(shards, &folder)
+}
+
+/// [`merge`] into `folder`, an output folder the caller holds.
+pub fn merge_into(shards: &[PathBuf], folder: &OutputLock) -> std::io::Result<usize> {
+    let out = folder.dir();
     let Some(first) = shards.first() else {
         return Err(std::io::Error::other(
             "merge needs at least one shard folder",
@@ -368,7 +395,6 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
             )));
         }
     }
-    std::fs::create_dir_all(out)?;
     write_spec(out, &spec)?;
     let mut rows: Vec<CaseResult> = Vec::new();
     let mut seen = HashSet::new();

@@ -267,3 +267,22 @@ fn a_folder_in_use_is_refused_before_anything_runs() {
     assert!(!out.join("trace.csv").exists());
     drop(held);
 }
+
+/// An output folder that cannot be made is an error before the simulation, not after it.
+#[test]
+fn an_unwritable_output_folder_is_found_before_the_run() {
+    let dir = scratch("unwritable");
+    std::fs::write(dir.join("a_file"), "").unwrap();
+    let out = dir.join("a_file").join("out");
+    let o = shiftlab(
+        &["run", &default_scene(), "--out", out.to_str().unwrap()],
+        &dir,
+    );
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("cannot create the folder"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(o.stdout.is_empty(), "nothing was simulated");
+}

@@ -112,10 +112,11 @@ fn a_resumed_sweep_repeats_no_finished_case_and_loses_none() {
     let (base, spec) = (scene(), spec(SPEC));
     let reference = out("reference");
     run_sweep(&base, &spec, &options(&reference, 2, (0, 1), false)).unwrap();
-    // An interrupted sweep: three cases in the journal, the last line cut off mid-write (a
-    // kill -9), no results.csv yet.
+    // An interrupted sweep: its identity (sweep.json, written before any case), three cases in
+    // the journal, the last line cut off mid-write (a kill -9), no results.csv yet.
     let dir = out("interrupted");
     std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(reference.join("sweep.json"), dir.join("sweep.json")).unwrap();
     let journal = std::fs::read_to_string(journal_path(&reference)).unwrap();
     let lines: Vec<&str> = journal.lines().collect();
     let mut partial = lines[..3].join("\n");

@@ -3,6 +3,7 @@
 
 pub mod best;
 pub mod cases;
+pub mod identity;
 #[cfg(feature = "parquet")]
 pub mod parquet;
 pub mod plots;

@@ -2,6 +2,7 @@
 //! the journal at once, a failing or panicking case recorded and the sweep going on.
 
 use super::cases::{Sampler, case_count, case_values, shard_ids};
+use super::identity::SweepIdentity;
 use super::results::{
     CaseResult, Figures, Status, read_journal, write_csv, write_csv_from_journal,
 };
@@ -209,18 +210,11 @@ pub fn run_sweep_in(
     let started = Instant::now();
     debug_assert_eq!(folder.dir(), opts.out.as_path());
     check_sweep(base, spec)?;
-    if opts.resume
-        && let Ok(previous) = read_folder_spec(&opts.out)
-        && previous != *spec
-    {
-        return Err(std::io::Error::other(format!(
-            "{} holds a sweep with another spec; --resume needs the same spec",
-            opts.out.display()
-        )));
-    }
+    let total = case_count(spec);
+    let identity = SweepIdentity::new(base, spec, opts.shard, total);
+    super::identity::claim(&opts.out, &identity, opts.resume)?;
     write_spec(&opts.out, spec)?;
     let journal = journal_path(&opts.out);
-    let total = case_count(spec);
     let ids = shard_ids(total, opts.shard.0, opts.shard.1);
     // Case id → it finished ok. Only this is kept per case: rows go to the journal as they come
     // and results.csv is written from the journal, so memory stays flat as the case count grows.
@@ -377,11 +371,9 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> std::io::Result<usize> {
 /// [`merge`] into `folder`, an output folder the caller holds.
 pub fn merge_into(shards: &[PathBuf], folder: &OutputLock) -> std::io::Result<usize> {
     let out = folder.dir();
-    let Some(first) = shards.first() else {
-        return Err(std::io::Error::other(
-            "merge needs at least one shard folder",
-        ));
-    };
+    // One sweep's complete shard set, each shard finished.
+    let identity = super::identity::check_shard_set(shards)?;
+    let first = &shards[0];
     let spec = read_folder_spec(first)
         .map_err(|e| std::io::Error::other(format!("{}: {e}", spec_path(first).display())))?;
     for dir in &shards[1..] {
@@ -396,6 +388,7 @@ pub fn merge_into(shards: &[PathBuf], folder: &OutputLock) -> std::io::Result<us
         }
     }
     write_spec(out, &spec)?;
+    identity.write(out)?;
     let mut rows: Vec<CaseResult> = Vec::new();
     let mut seen = HashSet::new();
     for dir in shards {

@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use shiftlab::output::OutputLock;
+use shiftlab::output::files::safe_name;
 use shiftlab::output::summary::Summary;
 use shiftlab::sim::Simulation;
 use std::io::Write;
@@ -165,7 +166,7 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
             return ExitCode::FAILURE;
         }
     };
-    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(safe_name(&scene.name)));
     // Held until the files are written: a second run into the folder stops here, before it
     // simulates anything.
     let folder = match OutputLock::acquire(&dir) {
@@ -258,7 +259,7 @@ fn sweep(
     let stem = spec_path
         .file_stem()
         .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join("sweeps").join(stem));
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join("sweeps").join(safe_name(&stem)));
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     {
         let stop = stop.clone();

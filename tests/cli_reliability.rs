@@ -286,3 +286,38 @@ fn an_unwritable_output_folder_is_found_before_the_run() {
     );
     assert!(o.stdout.is_empty(), "nothing was simulated");
 }
+
+/// Without `--out`, the scene's name picks the folder under `out/`; a name that is a path
+/// (`../../x`, an absolute one) stays one plain folder there.
+#[test]
+fn the_default_folder_stays_inside_out() {
+    let dir = scratch("names");
+    let cwd = dir.join("a").join("b");
+    std::fs::create_dir_all(&cwd).unwrap();
+    let text = std::fs::read_to_string(default_scene()).unwrap();
+    let absolute = dir.join("abs");
+    for (name, folder) in [
+        ("../../escaped".to_string(), "_.._escaped".to_string()),
+        (
+            absolute.display().to_string(),
+            absolute.display().to_string().replace('/', "_"),
+        ),
+    ] {
+        let scene = cwd.join("scene.ron");
+        let renamed = text.replacen(
+            r#"name: "jeep_wj_45rfe_1_2""#,
+            &format!("name: {name:?}"),
+            1,
+        );
+        std::fs::write(&scene, renamed).unwrap();
+        let o = shiftlab(&["run", scene.to_str().unwrap(), "--no-plots"], &cwd);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            cwd.join("out").join(&folder).join("summary.json").exists(),
+            "{name} -> out/{folder}"
+        );
+    }
+    // out/../../escaped from a/b would be a/escaped.
+    assert!(!dir.join("a").join("escaped").exists(), "a run wrote outside out/");
+    assert!(!absolute.exists(), "a run wrote to the absolute path");
+}

@@ -61,6 +61,37 @@ impl OutputLock {
     }
 }
 
+/// Longest folder name [`safe_name`] gives, in characters.
+const MAX_NAME_CHARS: usize = 100;
+
+/// `name` (a scene's name, a spec file's stem) as one plain folder name: letters, digits, `_`,
+/// `-` and `.` kept, every other character (`/`, `\`, `:`, blanks, controls) made `_`, leading
+/// dots dropped (no `..`, no hidden folder), at most 100 characters; `unnamed` if nothing is
+/// left. A default output folder is `out/<safe name>`, so a scene named `../../x` or `/etc`
+/// cannot send a run's files outside `out/`.
+pub fn safe_name(name: &str) -> String {
+    let kept: String = name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || matches!(c, '_' | '-' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let kept: String = kept
+        .trim_start_matches('.')
+        .chars()
+        .take(MAX_NAME_CHARS)
+        .collect();
+    if kept.is_empty() {
+        "unnamed".into()
+    } else {
+        kept
+    }
+}
+
 fn in_folder(dir: &Path, what: &str, e: std::io::Error) -> std::io::Error {
     std::io::Error::new(e.kind(), format!("{}: {what}: {e}", dir.display()))
 }
@@ -216,6 +247,26 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         dir
+    }
+
+    #[test]
+    fn a_safe_name_stays_one_folder_below_out() {
+        for (name, safe) in [
+            ("jeep_wj_45rfe_1_2", "jeep_wj_45rfe_1_2"),
+            ("../../x", "_.._x"),
+            ("/etc/cron.d", "_etc_cron.d"),
+            ("..", "unnamed"),
+            ("", "unnamed"),
+            (".hidden", "hidden"),
+            ("a b\\c:d\n", "a_b_c_d_"),
+            ("växellåda", "växellåda"),
+        ] {
+            assert_eq!(safe_name(name), safe, "{name:?}");
+            let path = Path::new("out").join(safe_name(name));
+            assert_eq!(path.components().count(), 2, "{name:?}");
+            assert_eq!(path.parent(), Some(Path::new("out")));
+        }
+        assert_eq!(safe_name(&"x".repeat(500)).len(), 100);
     }
 
     #[test]

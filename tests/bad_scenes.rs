@@ -691,3 +691,47 @@ fn a_start_speed_the_couplings_contradict() {
     let wheel = plant.net.member("wheel").unwrap();
     assert!((plant.speeds()[wheel] - 10.0).abs() < 1e-12);
 }
+
+/// A gain table must be a regular `.ron` file: `/etc/passwd` showed its first token in the
+/// error, and a FIFO blocked the loader forever.
+#[cfg(unix)]
+#[test]
+fn a_gain_table_is_only_a_regular_ron_file() {
+    let dir = std::env::temp_dir().join(format!("shiftlab_tables_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scheduled = include_str!("../scenes/jeep_wj_45rfe_1_2_scheduled.ron");
+    let fifo = dir.join("fifo.ron");
+    let status = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    std::fs::create_dir_all(dir.join("folder.ron")).unwrap();
+    for (table, says) in [
+        ("/etc/passwd", "is a `.ron` file"),
+        ("fifo.ron", "must be a regular file"),
+        ("folder.ron", "must be a regular file"),
+        ("missing.ron", "cannot read the gain table"),
+    ] {
+        let scene = dir.join("scene.ron");
+        std::fs::write(
+            &scene,
+            scheduled.replace("../calibration/gain_table.ron", table),
+        )
+        .unwrap();
+        // On a thread, so that a loader that blocks fails the test instead of hanging it.
+        let (tx, rx) = std::sync::mpsc::channel();
+        let path = scene.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(shiftlab::scene::load_file(&path).map(|_| ()));
+        });
+        let e = rx
+            .recv_timeout(std::time::Duration::from_secs(10))
+            .unwrap_or_else(|_| panic!("loading a scene with table {table} blocked"))
+            .expect_err(table);
+        assert_eq!(e.field, "gain_schedule.table", "{e}");
+        assert!(e.message.contains(says), "{table}: {e}");
+        assert!(!e.message.contains("root"), "{table}: {e}");
+    }
+}

@@ -318,6 +318,9 @@ fn the_default_folder_stays_inside_out() {
         );
     }
     // out/../../escaped from a/b would be a/escaped.
-    assert!(!dir.join("a").join("escaped").exists(), "a run wrote outside out/");
+    assert!(
+        !dir.join("a").join("escaped").exists(),
+        "a run wrote outside out/"
+    );
     assert!(!absolute.exists(), "a run wrote to the absolute path");
 }

@@ -7,6 +7,7 @@ pub mod paths;
 pub mod schedule;
 pub mod schema;
 pub mod start_speeds;
+pub mod table_file;
 
 pub use build::BuiltScene;
 pub use error::SceneError;

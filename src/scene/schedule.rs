@@ -101,7 +101,9 @@ pub fn apply(scene: &super::Scene, base: &Path) -> Result<Option<super::Scene>, 
         return Ok(None);
     };
     let path = base.join(&schedule.table);
-    let table: GainTable = super::read_ron(&path, "gain table").map_err(|e| e.to_string())?;
+    let text = super::table_file::read(&path, "gain table")?;
+    let table: GainTable =
+        super::parse_ron(&path.display().to_string(), &text).map_err(|e| e.to_string())?;
     table
         .check()
         .map_err(|m| format!("{}: {m}", path.display()))?;

@@ -240,3 +240,19 @@ fn a_run_whose_energy_balance_does_not_close_fails() {
     // The default scene is far inside the default limit.
     assert_eq!(run(JEEP).error, None);
 }
+
+#[test]
+fn a_long_dead_time_costs_no_more_steps() {
+    // A 10 s dead time holds the throttle the cylinders see at its initial 0 for the whole run:
+    // the engine stalls within 0.6 s. Its friction torque then flipped sign about zero speed and
+    // the integrator took 31 M steps for the 6 s (35 s of wall time instead of 7 ms).
+    let text = variant("dead_time_s: 0.05", "dead_time_s: 10.0");
+    let text = text.replacen("duration_s: 6.0", "duration_s: 2.0", 1);
+    let started = std::time::Instant::now();
+    let r = run(&text);
+    assert_eq!(r.error, None);
+    let engine = r.trace.column("engine_speed_rad_s").unwrap();
+    assert!(engine.last().unwrap().abs() < 0.1, "the engine stalled");
+    assert!(r.stats.steps < 20_000, "{} steps", r.stats.steps);
+    assert!(started.elapsed().as_secs() < 10, "{:?}", started.elapsed());
+}

@@ -12,6 +12,21 @@ use super::force::{EvalCtx, ForceElement, Power};
 use crate::math::{LevelTable, Table1};
 use std::collections::VecDeque;
 
+/// Below this speed, rad/s (about 1 rpm), the engine's friction torque fades in linearly from
+/// zero. Coulomb friction that jumps from −T to +T at standstill makes a stalled engine chatter
+/// about zero speed, which an adaptive integrator follows with millions of tiny steps (a dead
+/// time of 10 s that held the throttle shut stalled the default scene's engine and took 31 M
+/// steps instead of 1 114); faded in, a stalled engine rests. At and above this speed the
+/// friction is exactly what it was (the fade factor is ±1).
+pub const FRICTION_FADE_RAD_S: f64 = 0.1;
+
+/// The direction factor of the friction torque at speed `w`: ±1 at and beyond
+/// [`FRICTION_FADE_RAD_S`], linear in between.
+#[inline]
+fn friction_direction(w: f64) -> f64 {
+    (w * (1.0 / FRICTION_FADE_RAD_S)).clamp(-1.0, 1.0)
+}
+
 /// Proportional idle-speed control: opens the throttle when the engine drops below idle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IdleControl {
@@ -146,7 +161,7 @@ impl Engine {
             self.friction.eval(wp)
         };
         let indicated = f * (self.full_load.eval(wp) + fr_map) * (1.0 - self.spark_cut(ctx));
-        let friction = fr * w.signum();
+        let friction = fr * friction_direction(w);
         tau[self.member] += indicated - friction;
         let power = Power {
             source_w: indicated * w,
@@ -215,7 +230,15 @@ impl ForceElement for Engine {
 
     fn on_tick(&mut self, ctx: &EvalCtx) {
         let command = self.throttle_command(ctx);
-        self.history.push_back((ctx.t, command));
+        // Only changes are kept: the value at any time is that of the last change before it, so
+        // a steady throttle costs one entry however long the dead time.
+        if self
+            .history
+            .back()
+            .is_none_or(|&(_, v)| v.to_bits() != command.to_bits())
+        {
+            self.history.push_back((ctx.t, command));
+        }
         // The throttle the cylinders see now is the newest command at least `dead_time_s` old.
         let due = ctx.t - self.dead_time_s + 1e-12;
         while self.history.len() > 1 && self.history[1].0 <= due {
@@ -243,7 +266,7 @@ impl ForceElement for Engine {
     fn observe(&self, ctx: &EvalCtx, state: &[f64], out: &mut [f64]) {
         let w = ctx.omega[self.member];
         let indicated = self.indicated(ctx, state) * (1.0 - self.spark_cut(ctx));
-        out[0] = indicated - self.friction.eval(w.abs()) * w.signum();
+        out[0] = indicated - self.friction.eval(w.abs()) * friction_direction(w);
         out[1] = self.effective_throttle(state);
     }
 }

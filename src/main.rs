@@ -1,9 +1,9 @@
 //! The `shiftlab` command line: run a scene, check a scene.
 
 use clap::{Parser, Subcommand};
-use shiftlab::output::OutputLock;
 use shiftlab::output::files::safe_name;
 use shiftlab::output::summary::Summary;
+use shiftlab::output::{OutputLock, RunFolder};
 use shiftlab::sim::Simulation;
 use std::io::Write;
 use std::path::PathBuf;
@@ -133,9 +133,15 @@ fn main() -> ExitCode {
             let mut failed = false;
             for path in scenes {
                 match shiftlab::scene::load_file(&path)
-                    .and_then(|(s, b)| Simulation::new(&s, b).map(|_| s))
+                    .and_then(|(s, b)| Simulation::new(&s, b).map(|sim| (s, sim)))
                 {
-                    Ok(s) => println!("ok: {} ({})", path.display(), s.name),
+                    Ok((s, sim)) => match sim.check_memory(s.solver.stream_trace) {
+                        Ok(()) => println!("ok: {} ({})", path.display(), s.name),
+                        Err(e) => {
+                            eprintln!("{}", memory_error(&path, &e));
+                            failed = true;
+                        }
+                    },
                     Err(e) => {
                         eprint!("{}", scene_error(&e));
                         failed = true;
@@ -159,28 +165,42 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
             return ExitCode::FAILURE;
         }
     };
-    let sim = match Simulation::new(&scene, built) {
+    let mut sim = match Simulation::new(&scene, built) {
         Ok(s) => s,
         Err(e) => {
             eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
+    let streamed = scene.solver.stream_trace;
+    if let Err(e) = sim.check_memory(streamed) {
+        eprintln!("{}", memory_error(path, &e));
+        return ExitCode::FAILURE;
+    }
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(safe_name(&scene.name)));
-    // Held until the files are written: a second run into the folder stops here, before it
-    // simulates anything.
-    let folder = match OutputLock::acquire(&dir) {
-        Ok(l) => l,
+    // Locked until the files are written, and the trace file open: a busy or unwritable folder
+    // stops the run here, before it simulates anything.
+    let mut folder = match RunFolder::prepare(&dir) {
+        Ok(f) => f,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::FAILURE;
         }
     };
+    if streamed {
+        match folder.stream_trace() {
+            Ok(file) => sim.stream_trace_to(file),
+            Err(e) => {
+                eprintln!("error: {}: {e}", dir.display());
+                return ExitCode::FAILURE;
+            }
+        }
+    }
     let started = std::time::Instant::now();
     let result = sim.run();
     let elapsed = started.elapsed();
     let summary = Summary::from_run(&scene, &result);
-    match shiftlab::output::write_run(folder.dir(), &result, &summary, !no_plots) {
+    match folder.write(&result, &summary, !no_plots) {
         Ok(files) => {
             println!("{}", summary.headline());
             println!(
@@ -191,6 +211,9 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
             );
         }
         Err(e) => {
+            if let Some(e) = &result.error {
+                eprintln!("error: the run failed: {e}");
+            }
             eprintln!("error: writing results to {}: {e}", dir.display());
             return ExitCode::FAILURE;
         }
@@ -202,6 +225,14 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
         }
         None => ExitCode::SUCCESS,
     }
+}
+
+/// The error of a scene whose recording would not fit `solver.max_memory_MB`, as printed.
+fn memory_error(path: &std::path::Path, message: &str) -> String {
+    format!(
+        "error: {}: in `solver.max_memory_MB`: {message}",
+        path.display()
+    )
 }
 
 /// A scene error as printed: a code frame over the scene's text (see `SceneError::render`),

@@ -324,3 +324,123 @@ fn the_default_folder_stays_inside_out() {
     );
     assert!(!absolute.exists(), "a run wrote to the absolute path");
 }
+
+/// The default scene with extra solver settings, written to `dir/name.ron`.
+fn default_scene_with(dir: &Path, name: &str, solver_extra: &str) -> String {
+    let text = std::fs::read_to_string(default_scene()).unwrap();
+    let solver =
+        "solver: (method: Implicit, duration_s: 6.0, tick_s: 0.001, rtol: 1e-6, atol: 1e-6";
+    assert!(text.contains(solver));
+    let path = dir.join(format!("{name}.ron"));
+    std::fs::write(
+        &path,
+        text.replacen(solver, &format!("{solver}{solver_extra}"), 1),
+    )
+    .unwrap();
+    path.display().to_string()
+}
+
+/// A trace streamed to disk as it is recorded is byte for byte the held one, and so are the
+/// summary and the plots (a trace this short is kept whole for them).
+#[test]
+fn a_streamed_trace_is_the_held_trace() {
+    let dir = scratch("streamed");
+    let held = dir.join("held");
+    let o = shiftlab(
+        &["run", &default_scene(), "--out", held.to_str().unwrap()],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let scene = default_scene_with(&dir, "streamed", ", stream_trace: true");
+    let streamed = dir.join("streamed");
+    let o = shiftlab(&["run", &scene, "--out", streamed.to_str().unwrap()], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for file in [
+        "trace.csv",
+        "summary.json",
+        "output_torque.png",
+        "speeds.png",
+    ] {
+        assert!(
+            std::fs::read(held.join(file)).unwrap() == std::fs::read(streamed.join(file)).unwrap(),
+            "{file} differs"
+        );
+    }
+}
+
+/// A run of 1e8 ticks passed `check`, then reserved 24 GB for its trace (killed by the kernel),
+/// and a 2e4 s run filled 5.1 GB. Both `check` and `run` now refuse such a run at once, saying
+/// what would fit.
+#[test]
+fn a_run_too_large_for_memory_is_refused_before_it_allocates() {
+    let dir = scratch("huge");
+    // 1e7 ticks: a trace of 5 GB beside 480 MB of quality samples.
+    let scene = default_scene_with(&dir, "huge", ", max_steps: 1000000000000");
+    let text = std::fs::read_to_string(&scene).unwrap().replacen(
+        "duration_s: 6.0",
+        "duration_s: 10000.0",
+        1,
+    );
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join("x");
+    let commands = [
+        vec!["check", scene.as_str()],
+        vec!["run", scene.as_str(), "--out", out.to_str().unwrap()],
+    ];
+    for args in commands {
+        let started = std::time::Instant::now();
+        let o = shiftlab(&args, &dir);
+        assert!(!o.status.success(), "{args:?} accepted it");
+        let e = stderr(&o);
+        for says in [
+            "solver.max_memory_MB",
+            "solver.record_every:",
+            "MB for its trace",
+        ] {
+            assert!(e.contains(says), "{args:?}: `{e}` should say `{says}`");
+        }
+        assert!(
+            started.elapsed().as_secs() < 5,
+            "{args:?} took {:?}",
+            started.elapsed()
+        );
+    }
+    assert!(!out.exists(), "run made no folder");
+}
+
+/// A streamed trace that cannot be written (a file-size limit, as a full disk) stops the run,
+/// fails it, and leaves no temporary file.
+#[cfg(unix)]
+#[test]
+fn a_streamed_trace_that_cannot_be_written_fails_the_run() {
+    let dir = scratch("stream_full");
+    let scene = default_scene_with(&dir, "long", ", stream_trace: true");
+    let text = std::fs::read_to_string(&scene).unwrap().replacen(
+        "duration_s: 6.0",
+        "duration_s: 600.0",
+        1,
+    );
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join("out");
+    let script = format!(
+        "ulimit -f 2000; trap '' XFSZ; exec '{}' run '{scene}' --out '{}' --no-plots",
+        env!("CARGO_BIN_EXE_shiftlab"),
+        out.display()
+    );
+    let started = std::time::Instant::now();
+    let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("writing the trace failed"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        temporary_files(&out).is_empty(),
+        "{:?}",
+        temporary_files(&out)
+    );
+    assert!(!out.join("trace.csv").exists());
+    // It stopped soon after the disk was full, not at the end of the 600 s.
+    assert!(started.elapsed().as_secs() < 20, "{:?}", started.elapsed());
+}

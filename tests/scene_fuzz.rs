@@ -339,3 +339,29 @@ fn huge_case_counts_are_errors_not_aborts() {
         assert!(e.to_string().contains(says), "{name}: {e}");
     }
 }
+
+/// Runs whose recording would not fit in memory (1e8 ticks held 24 GB of trace; the kernel
+/// killed the process) stop before they allocate anything for it, with the limit named.
+#[test]
+fn huge_runs_are_refused_before_they_allocate() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let jeep = std::fs::read_to_string(root.join("scenes/jeep_wj_45rfe_1_2.ron")).unwrap();
+    // 1e8 ticks (the quality samples alone are too many) and 1e7 (a 5 GB trace).
+    for duration in ["100000.0", "10000.0"] {
+        let to = format!("duration_s: {duration}, max_steps: 1000000000000");
+        let text = jeep.replacen("duration_s: 6.0", &to, 1);
+        let started = std::time::Instant::now();
+        let (scene, built) = load_str("huge.ron", &text).unwrap_or_else(|e| panic!("{to}: {e}"));
+        let sim = Simulation::new(&scene, built).unwrap_or_else(|e| panic!("{to}: {e}"));
+        assert!(sim.check_memory(false).is_err(), "{to}");
+        let r = sim.run();
+        let e = r.error.unwrap_or_else(|| panic!("{to}: ran"));
+        assert!(e.starts_with("at t = 0 s, before the run"), "{e}");
+        assert!(e.contains("solver.max_memory_MB"), "{e}");
+        assert!(
+            started.elapsed().as_secs() < 5,
+            "{to}: {:?}",
+            started.elapsed()
+        );
+    }
+}

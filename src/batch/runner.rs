@@ -7,7 +7,7 @@ use super::results::{
     CaseResult, Figures, Status, read_journal, write_csv, write_csv_from_journal,
 };
 use super::spec::SweepSpec;
-use crate::output::{OutputLock, Summary};
+use crate::output::{OutputLock, RunFolder, Summary};
 use crate::scene::Scene;
 use crate::sim::Simulation;
 use std::collections::{HashMap, HashSet};
@@ -114,14 +114,23 @@ fn run_case_with(
         let scene = crate::scene::paths::set(base, &spec.assignments(&params))?;
         let (scene, built) = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
         let mut sim = Simulation::new(&scene, built).map_err(|e| e.to_string())?;
-        if trace_dir.is_none() {
-            sim = sim.without_trace();
+        // The case's folder (inside the locked sweep folder) when its trace is kept.
+        let mut folder = trace_dir
+            .map(|dir| RunFolder::prepare_inside_locked(&dir.join(id.to_string())))
+            .transpose()
+            .map_err(|e| e.to_string())?;
+        match folder.as_mut() {
+            None => sim = sim.without_trace(),
+            Some(f) if scene.solver.stream_trace => {
+                sim.stream_trace_to(f.stream_trace().map_err(|e| e.to_string())?);
+            }
+            Some(_) => {}
         }
         let result = sim.run();
         let summary = Summary::from_run(&scene, &result);
-        if let Some(dir) = trace_dir {
-            let dir = dir.join(id.to_string());
-            crate::output::write_run(&dir, &result, &summary, false).map_err(|e| e.to_string())?;
+        if let Some(f) = folder {
+            f.write(&result, &summary, false)
+                .map_err(|e| e.to_string())?;
         }
         Ok((Figures::from_summary(&summary), result.error))
     })

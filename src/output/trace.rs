@@ -103,7 +103,7 @@ impl Trace {
     }
 
     /// Row `row`'s values, `time_s` first.
-    fn row(&self, row: usize) -> &[f64] {
+    pub fn row(&self, row: usize) -> &[f64] {
         let width = self.names.len();
         &self.rows[row * width..(row + 1) * width]
     }
@@ -127,19 +127,34 @@ impl Trace {
 
     /// Writes the trace as CSV into `out` (see [`Trace::write_csv`]).
     pub fn write_csv_to(&self, out: &mut impl Write) -> std::io::Result<()> {
-        write!(out, "time_s,phase")?;
-        for name in &self.names[1..] {
-            write!(out, ",{name}")?;
-        }
-        writeln!(out)?;
+        write_csv_header(out, &self.names)?;
         for row in 0..self.len() {
-            let values = self.row(row);
-            write!(out, "{},{}", values[0], self.phase(row))?;
-            for v in &values[1..] {
-                write!(out, ",{v}")?;
-            }
-            writeln!(out)?;
+            write_csv_row(out, self.row(row), self.phase(row))?;
         }
         out.flush()
     }
+}
+
+/// The CSV header of a trace with the numeric columns `names` (`time_s` first): the `phase`
+/// column follows `time_s`.
+pub(crate) fn write_csv_header(out: &mut impl Write, names: &[String]) -> std::io::Result<()> {
+    write!(out, "time_s,phase")?;
+    for name in &names[1..] {
+        write!(out, ",{name}")?;
+    }
+    writeln!(out)
+}
+
+/// One CSV row of a trace: `values` (`time_s` first) in Rust's shortest round-trip form, with
+/// the phase after the time.
+pub(crate) fn write_csv_row(
+    out: &mut impl Write,
+    values: &[f64],
+    phase: &str,
+) -> std::io::Result<()> {
+    write!(out, "{},{phase}", values[0])?;
+    for v in &values[1..] {
+        write!(out, ",{v}")?;
+    }
+    writeln!(out)
 }

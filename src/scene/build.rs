@@ -19,6 +19,7 @@ const RPM: f64 = std::f64::consts::PI / 30.0;
 
 /// A scene ready to simulate.
 #[derive(Debug)]
+#[allow(non_snake_case)] // field names carry their units
 pub struct BuiltScene {
     /// The network.
     pub network: Network,
@@ -36,6 +37,8 @@ pub struct BuiltScene {
     pub record_every: usize,
     /// Largest relative energy residual the run may end with.
     pub max_energy_residual: f64,
+    /// Largest memory the run's recording may hold, MB.
+    pub max_memory_MB: f64,
 }
 
 /// Builds the network of `scene`, reporting errors against `map`.
@@ -181,6 +184,14 @@ impl Builder<'_> {
             format!(
                 "expected a positive relative residual, got {}",
                 solver.max_energy_residual
+            ),
+        )?;
+        check(
+            solver.max_memory_MB > 0.0,
+            "max_memory_MB",
+            format!(
+                "expected a positive size in MB, got {}",
+                solver.max_memory_MB
             ),
         )?;
         check(
@@ -364,6 +375,7 @@ impl Builder<'_> {
             duration_s: solver.duration_s,
             record_every: solver.record_every,
             max_energy_residual: solver.max_energy_residual,
+            max_memory_MB: solver.max_memory_MB,
         })
     }
 

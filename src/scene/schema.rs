@@ -103,6 +103,18 @@ pub struct SolverSpec {
     /// with; beyond it the run fails, its figures not to be trusted.
     #[serde(default = "default_max_energy_residual")]
     pub max_energy_residual: f64,
+    /// Largest memory the run's recording may hold, MB (10^6 bytes): the trace and the
+    /// shift-quality samples. A run that would need more is an error before it starts.
+    #[serde(default = "default_max_memory")]
+    pub max_memory_MB: f64,
+    /// Write the trace's rows to trace.csv as they are recorded instead of holding them (for a
+    /// run whose trace would not fit `max_memory_MB`); the plots draw from every k-th row.
+    #[serde(default)]
+    pub stream_trace: bool,
+}
+
+fn default_max_memory() -> f64 {
+    1000.0
 }
 
 fn default_max_energy_residual() -> f64 {

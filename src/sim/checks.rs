@@ -1,5 +1,6 @@
-//! Checks of a run's result, made once at its end: a run can reach its end time and still give
-//! figures that cannot be trusted, and then it must say so rather than succeed.
+//! Limits a run is checked against: before it starts (the memory its recording will hold) and
+//! once at its end (a run can reach its end time and still give figures that cannot be trusted,
+//! and then it must say so rather than succeed).
 
 use crate::network::EnergyBalance;
 use bevy_ecs::prelude::*;
@@ -8,15 +9,18 @@ use bevy_ecs::prelude::*;
 /// energy flows (no source, nothing moving) has a relative residual of round-off over nothing.
 pub const ENERGY_RESIDUAL_FLOOR_J: f64 = 1e-9;
 
-/// What a run's result must satisfy at its end.
+/// What a run must satisfy.
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]
-pub struct EndChecks {
+#[allow(non_snake_case)] // names carry their units
+pub struct RunLimits {
     /// Largest relative energy residual (`energy_balance.relative_residual`: the residual over
     /// the larger of the source work and the initial kinetic energy) a run may end with.
     pub max_energy_residual: f64,
+    /// Largest memory the recording may hold, MB (10^6 bytes).
+    pub max_memory_MB: f64,
 }
 
-impl EndChecks {
+impl RunLimits {
     /// Why the result of a run that ended at `end_s` with `energy` cannot be trusted, if it
     /// cannot. A NaN residual fails too.
     pub fn verdict(&self, end_s: f64, energy: &EnergyBalance) -> Option<String> {
@@ -52,8 +56,9 @@ mod tests {
 
     #[test]
     fn a_residual_beyond_the_limit_fails_and_round_off_over_nothing_does_not() {
-        let checks = EndChecks {
+        let checks = RunLimits {
             max_energy_residual: 1e-3,
+            max_memory_MB: 1000.0,
         };
         assert_eq!(checks.verdict(6.0, &balance(1e-4, 1e-4)), None);
         let e = checks.verdict(6.0, &balance(0.7, 0.7)).expect("fails");

@@ -4,6 +4,7 @@
 
 pub mod checks;
 mod executor;
+mod recording;
 pub mod resources;
 pub mod systems;
 mod world;

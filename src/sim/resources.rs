@@ -143,4 +143,6 @@ pub struct Recorder {
     pub row: Vec<f64>,
     /// Output buffer.
     pub outputs: Vec<f64>,
+    /// Where the rows go instead of `trace` when the trace is streamed to disk.
+    pub sink: Option<crate::output::trace_sink::TraceSink>,
 }

@@ -274,6 +274,9 @@ pub fn record_row(
     }
     rec.row.extend_from_slice(control);
     let row = std::mem::take(&mut rec.row);
-    rec.trace.push_row(&row, phase);
+    match &mut rec.sink {
+        Some(sink) => sink.push_row(&row, phase),
+        None => rec.trace.push_row(&row, phase),
+    }
     rec.row = row;
 }

@@ -43,8 +43,10 @@ pub struct Simulation {
 /// What a finished (or stopped) run leaves.
 #[derive(Debug)]
 pub struct RunResult {
-    /// The recorded trace.
+    /// The recorded trace; of a streamed trace (see `trace_streamed`), every k-th row.
     pub trace: Trace,
+    /// Whether the trace was streamed to disk as it was recorded, and how that went.
+    pub trace_streamed: Option<crate::output::trace_sink::StreamedTrace>,
     /// Events of the network.
     pub events: Vec<LoggedEvent>,
     /// Shift logic state at the end (phases, commands), if the scene has a transmission.
@@ -331,6 +333,7 @@ impl Simulation {
             ticks: 0,
             row: Vec::new(),
             outputs: Vec::new(),
+            sink: None,
         });
         world.insert_resource(PlantRes(plant));
         world.insert_resource(columns);
@@ -339,8 +342,9 @@ impl Simulation {
         world.init_resource::<Sensors>();
         world.insert_resource(EventLog::default());
         world.insert_resource(RunStatus::default());
-        world.insert_resource(super::checks::EndChecks {
+        world.insert_resource(super::checks::RunLimits {
             max_energy_residual: built.max_energy_residual,
+            max_memory_MB: built.max_memory_MB,
         });
 
         let mut schedule = Schedule::default();
@@ -465,16 +469,27 @@ impl Simulation {
     /// Runs to the end of the scene (or until the plant fails) and hands back the results.
     pub fn run(mut self) -> RunResult {
         let total = self.world.resource::<Clock>().total_ticks();
-        {
+        let streamed = self.world.resource::<Recorder>().sink.is_some();
+        // Before anything is allocated for the rows.
+        if let Err(e) = self.check_memory(streamed) {
+            self.world.resource_mut::<RunStatus>().error =
+                Some(format!("at t = 0 s, before the run: {e}"));
+            return self.finish();
+        }
+        if !streamed {
             // Room for all rows at once (none without a trace).
             let mut rec = self.world.resource_mut::<Recorder>();
             let rows = total / rec.every.max(1);
             rec.trace.reserve(rows as usize);
         }
-        for _ in 0..total {
-            self.tick();
-            if self.world.resource::<RunStatus>().error.is_some() {
-                break;
+        if streamed {
+            self.run_streamed(total);
+        } else {
+            for _ in 0..total {
+                self.tick();
+                if self.world.resource::<RunStatus>().error.is_some() {
+                    break;
+                }
             }
         }
         self.finish()
@@ -496,14 +511,20 @@ impl Simulation {
             .remove_resource::<Recorder>()
             .expect("recorder resource");
         let energy = plant.energy_balance();
+        let (trace, trace_streamed) = super::recording::finish_trace(rec);
         let stopped = self
             .world
             .remove_resource::<RunStatus>()
-            .and_then(|s| s.error);
-        let checks = self.world.get_resource::<super::checks::EndChecks>();
+            .and_then(|s| s.error)
+            .or_else(|| {
+                let failed = trace_streamed.as_ref().and_then(|s| s.error.as_ref());
+                failed.map(|e| format!("at t = {end:.6} s: writing the trace failed: {e}"))
+            });
+        let checks = self.world.get_resource::<super::checks::RunLimits>();
         let error = stopped.or_else(|| checks.and_then(|c| c.verdict(end, &energy)));
         RunResult {
-            trace: rec.trace,
+            trace,
+            trace_streamed,
             events: self
                 .world
                 .remove_resource::<EventLog>()

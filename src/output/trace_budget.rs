@@ -94,7 +94,7 @@ impl RecordingPlan {
                 let every = (self.rows as f64 * per_row / room).ceil() as u64;
                 let every = every.max(1).saturating_mul(self.record_every.max(1));
                 advice.push(format!(
-                    "record every {every}th tick (solver.record_every: {every})"
+                    "record a row every {every} ticks (solver.record_every: {every})"
                 ));
             }
             advice.push(
@@ -103,25 +103,26 @@ impl RecordingPlan {
             );
         }
         advice.push("raise solver.max_memory_MB".to_string());
+        let rows = if self.streamed {
+            format!("{} rows kept of a streamed trace", thinned_rows(self.rows))
+        } else {
+            format!("{} rows", self.rows)
+        };
+        let samples = if self.metered_ticks > 0 {
+            format!(
+                " and {:.1} MB for its shift-quality samples ({} ticks)",
+                mb(meter),
+                self.metered_ticks
+            )
+        } else {
+            String::new()
+        };
         Err(format!(
-            "the run would hold {:.1} MB: {:.1} MB for its trace ({} rows of {} numbers{}) and \
-             {:.1} MB for its shift-quality samples ({} ticks), more than solver.max_memory_MB \
-             = {max_MB}: {}",
+            "the run would hold {:.1} MB: {:.1} MB for its trace ({rows} of {} numbers){samples}, \
+             more than solver.max_memory_MB = {max_MB}: {}",
             mb(self.bytes()),
             mb(self.trace_bytes()),
-            if self.streamed {
-                thinned_rows(self.rows)
-            } else {
-                self.rows
-            },
             self.width,
-            if self.streamed {
-                ", a thinned copy of a streamed trace"
-            } else {
-                ""
-            },
-            mb(meter),
-            self.metered_ticks,
             advice.join(", or ")
         ))
     }

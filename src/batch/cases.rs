@@ -23,9 +23,23 @@ pub fn load_case_count(spec: &SweepSpec) -> usize {
     grid_count(&spec.load_cases).unwrap_or(usize::MAX)
 }
 
-/// Number of cases of the sweep, or why it cannot be run: a count that overflows, or more than
-/// [`MAX_CASES`].
+/// Most strata a Latin hypercube may draw: count × parameters, one `u32` each in memory (400 MB).
+pub const MAX_STRATA: usize = 100_000_000;
+
+/// Number of cases of the sweep, or why it cannot be run: a count that overflows, more than
+/// [`MAX_CASES`], or a Latin hypercube of more than [`MAX_STRATA`] strata.
 pub fn checked_case_count(spec: &SweepSpec) -> Result<usize, String> {
+    if let Sampling::LatinHypercube { count, .. } = spec.sampling {
+        let strata = count.saturating_mul(spec.parameters.len());
+        if strata > MAX_STRATA {
+            return Err(format!(
+                "a Latin hypercube of {count} samples over {} parameters draws {strata} strata, \
+                 more than the {MAX_STRATA} a sweep may hold: sample fewer cases or vary fewer \
+                 parameters at once",
+                spec.parameters.len()
+            ));
+        }
+    }
     let sampled = match spec.sampling {
         Sampling::Grid => grid_count(&spec.parameters),
         Sampling::Random { count, .. } | Sampling::LatinHypercube { count, .. } => Some(count),
@@ -279,6 +293,13 @@ mod tests {
             let e = checked_case_count(&spec(sampling)).unwrap_err();
             assert!(e.contains("more than the 10000000"), "{e}");
         }
+        // Strata of a Latin hypercube: count × parameters.
+        let mut s = spec(Sampling::LatinHypercube {
+            count: MAX_CASES,
+            seed: 1,
+        });
+        s.parameters = vec![huge(0); 11];
+        assert!(checked_case_count(&s).unwrap_err().contains("strata"));
         // Load cases times samples.
         let mut s = spec(Sampling::LatinHypercube {
             count: MAX_CASES,

@@ -286,15 +286,14 @@ fn a_ramped_push_breaks_the_band_loose_at_the_closed_form_torque_in_each_directi
 }
 
 /// Two independent drums whose bands break loose at the same instant (here within a nanosecond)
-/// must both slide on. They do not today, for a reason in the core, not in this law: the second
-/// event's mode search sees the first band still at zero slip and locks it again, accepting a
-/// carried torque up to `1e-9 · (1 + max |τ|)` above its capacity (`mode_search::search`), while
-/// the locked guard's slack is 1e-9 N·m absolute (`guards`): the re-locked band starts with its
-/// guard already negative, no zero crossing is ever found, and it stays locked while its push
-/// grows past the capacity. Not specific to bands: any two elements whose events fall within
-/// the slip tolerance of each other can do this.
+/// must both slide on. The second event's mode search sees the first band still at zero slip and
+/// may lock it again, but only where the locked guard allows it (the search tests a lock with the
+/// guard's own `lock_margin`): it once accepted a carried torque up to `1e-9 · (1 + max |τ|)`
+/// above the capacity against the guard's 1e-9 N·m, and the re-locked band, its guard negative
+/// from the start, never saw a crossing and stayed locked while its push grew past the capacity.
+/// Not specific to bands: any two elements whose events fall within the slip tolerance of each
+/// other could do this.
 #[test]
-#[ignore = "core bug: a mode search can re-lock an element beyond its capacity, and its guard never fires"]
 fn two_bands_breaking_loose_together_both_slide_on() {
     let cases = [
         ("fwd", capstan_torque(false, MU_STATIC), 0.5),

@@ -20,6 +20,28 @@ pub(super) struct Guards {
     pub end: Vec<f64>,
 }
 
+/// Slack of the locked test against round-off in λ, N·m. Absolute: λ sums a drivetrain's torques,
+/// and its round-off is a few ulps of them (one ulp of 10⁴ N·m is 1.8·10⁻¹² N·m).
+pub(super) const LOCK_SLACK_NM: f64 = 1e-9;
+
+/// The locked guard: the margin, N·m, by which the torque −λ that a locked element carries (λ,
+/// N·m, is the constraint torque on its member a) lies within `[−C_backward − slack, C_forward +
+/// slack]`, with `capacity` its static capacities per direction ([`Direction::index`]), N·m. It
+/// is ≥ 0 exactly while the element may stay locked.
+///
+/// This one function is both the guard of a locked element and the mode search's test of a
+/// candidate lock ([`super::mode_search::search`]): with two tests (the search once allowed a
+/// slack of `1e-9·(1 + max|τ|)`, the guard `1e-9` N·m) the search could accept a lock whose guard
+/// was already negative, and a guard that starts below zero never crosses it, so the element
+/// stayed locked beyond its capacity. For a law with one capacity C this is C − |λ| + slack to
+/// the last bit; for a one-way clutch (C_forward infinite, C_backward 0) it is −λ + slack.
+#[inline]
+pub(super) fn lock_margin(capacity: [f64; 2], lam: f64) -> f64 {
+    let forward = capacity[Direction::Forward.index()] + lam;
+    let backward = capacity[Direction::Backward.index()] - lam;
+    forward.min(backward) + LOCK_SLACK_NM
+}
+
 /// Guard values from speeds `omega` and a scratch evaluated at them, into `out`:
 /// - locked: the margin of the carried torque to the static capacity in either direction;
 /// - slipping: the slip in the slipping direction while engaged (the smaller of the two; an
@@ -39,14 +61,9 @@ pub(super) fn guards(
     let values = net.frictions.iter().enumerate().map(|(i, f)| {
         match modes.modes[i] {
             FrictionMode::Locked => {
-                // The carried torque −λ must stay within [−C_backward, C_forward] (small slack
-                // against round-off): the smaller margin is the guard. For a law with one
-                // capacity C this is C − |λ| to the last bit; for a one-way clutch (C_forward
-                // infinite, C_backward 0) it is −λ.
                 let lam = mode.lock_torque(i, &s.tau).unwrap_or(0.0);
-                let forward = f.law.static_capacity(Direction::Forward, &s.inputs) + lam;
-                let backward = f.law.static_capacity(Direction::Backward, &s.inputs) - lam;
-                forward.min(backward) + 1e-9
+                let capacity = Direction::BOTH.map(|d| f.law.static_capacity(d, &s.inputs));
+                lock_margin(capacity, lam)
             }
             FrictionMode::Slipping(dir) => {
                 let slip_guard = dir.sign() * f.slip(omega);

@@ -5,7 +5,9 @@
 //! its slip (or stays free, disengaged or overrunning); one at zero slip may lock, or slip either
 //! way; a one-way clutch may lock or run free. Every combination of options is a candidate mode,
 //! and a candidate is consistent when
-//! - every locked element carries a torque within its static capacity in that direction,
+//! - every locked element carries a torque within its static capacity in that direction (by the
+//!   locked guard's own test, [`lock_margin`], so that no accepted lock starts with its guard
+//!   below zero),
 //! - every element slipping from zero slip accelerates in its slip direction, and
 //! - every free one-way clutch at zero slip does not accelerate forward (it would have to lock).
 //!
@@ -17,6 +19,7 @@
 //! and has no special case for any kind of element.
 
 use super::super::mode::{LockSet, ModeMatrices};
+use super::guards::lock_margin;
 use super::modes::{FrictionMode, lock_set};
 use crate::network::FrictionId;
 use crate::plant::{Direction, FrictionElement};
@@ -161,8 +164,6 @@ where
                 .try_fold(1usize, |acc, o| acc.checked_mul(o.len())),
         });
     };
-    // Torques and accelerations below these are round-off.
-    let scale_t = 1e-9 * (1.0 + tau_base.iter().map(|x| x.abs()).fold(0.0, f64::max));
     let mut best: Option<(f64, i64, Vec<FrictionMode>)> = None;
     let mut choice = vec![FrictionMode::Free; nf];
     let mut accel = vec![0.0; n];
@@ -192,6 +193,7 @@ where
             }
         }
         m.accelerations(&tau, &mut accel);
+        // Accelerations below this are round-off.
         let scale_a = 1e-9 * (1.0 + accel.iter().map(|x| x.abs()).fold(0.0, f64::max));
         let mut violation = 0.0;
         for (i, (e, &mode)) in elements.iter().zip(&choice).enumerate() {
@@ -199,9 +201,11 @@ where
             match mode {
                 FrictionMode::Locked => {
                     // The element carries −λ; beyond its capacity in that direction it slips.
+                    // The test is the locked guard itself, slack included: a lock accepted here
+                    // with a negative guard would never see a crossing and so stay locked
+                    // beyond its capacity.
                     let lam = m.lock_torque(i, &tau).unwrap_or(0.0);
-                    let cap = e.capacity[Direction::from_sign(-lam).index()];
-                    violation += (lam.abs() - cap - scale_t).max(0.0);
+                    violation += (-lock_margin(e.capacity, lam)).max(0.0);
                 }
                 FrictionMode::Slipping(d) if e.near_zero_slip() => {
                     violation += (-(d.sign() * rel_acc) - scale_a).max(0.0);
@@ -433,6 +437,44 @@ mod tests {
             ..clutch(0, Some(1), 0.0, 1.0)
         };
         assert_eq!(run(&geared, &[e], None, &[10.0, 0.0]), [Slipping(Backward)]);
+    }
+
+    #[test]
+    fn a_lock_is_accepted_exactly_when_its_guard_is_not_negative() {
+        // Two drums, each held by a brake of capacity C and pushed forward by C + excess. Brake 0
+        // breaks loose (its event); brake 1 broke loose a nanosecond before and is still at
+        // (near) zero slip, so it may lock again. It may only where the locked guard allows it:
+        // the search once allowed 1e-9·(1 + max|τ|) ≈ 2.5e-7 N·m here against the guard's 1e-9
+        // N·m, and locked brake 1 at an excess of 1e-8 N·m with its guard already at −9e-9 N·m.
+        let c = 252.645_379_678_440_66;
+        let net = network(&[0.05, 0.05], &[(0, None), (1, None)]);
+        for excess in [
+            -1e-6, -1e-9, 0.0, 5e-10, 0.99e-9, 1.01e-9, 2e-9, 1e-8, 1e-7, 2e-7,
+        ] {
+            let push = c + excess;
+            let elements = [
+                ElementAtEvent {
+                    mode: Locked,
+                    ..clutch(0, None, c, 0.85 * c)
+                },
+                ElementAtEvent {
+                    slip: 1e-9,
+                    mode: Slipping(Forward),
+                    ..clutch(1, None, c, 0.85 * c)
+                },
+            ];
+            let modes = run(&net, &elements, Some(0), &[push, push]);
+            assert_eq!(modes[0], Slipping(Forward), "excess {excess:e}");
+            // Locked, the brake holds the push: λ = −push, the guard's margin C − push + slack.
+            let guard = lock_margin([c; 2], -push);
+            let expected = if guard >= 0.0 {
+                Locked
+            } else {
+                Slipping(Forward)
+            };
+            assert_eq!(expected == Locked, excess < 1e-9, "the slack is 1e-9 N·m");
+            assert_eq!(modes[1], expected, "excess {excess:e}, guard {guard:e}");
+        }
     }
 
     #[test]

@@ -108,72 +108,98 @@ impl Plant {
     /// Finds a consistent mode at the current state (see [`mode_search::search`]), projects the
     /// speeds onto it and returns the mode changes as events. `cause` is the element whose guard
     /// triggered the search: it is not allowed to go back to the mode it just left.
+    ///
+    /// Then, as Modelica's event iteration does, it resolves again for as long as a locked
+    /// element's guard is below zero at the state stepping starts from, with that element as the
+    /// cause (so that it cannot stay locked). The search tests a lock by that guard's own
+    /// [`lock_margin`](super::guards::lock_margin), but at the state before the projection onto
+    /// the new locks: the projection moves the speeds by up to the slip tolerance, and with them
+    /// speed-dependent torques (drag, loads, converter) and so λ. A lock accepted within that of
+    /// its capacity can start with its guard below zero, which never crosses zero: unresolved, it
+    /// would hold beyond its capacity for the rest of the run. Each pass changes the cause's
+    /// mode; beyond `max_events_per_tick` events the passes stop and the caller's Zeno budget
+    /// reports it.
     pub(super) fn resolve(
         &mut self,
-        cause: Option<FrictionId>,
+        mut cause: Option<FrictionId>,
     ) -> Result<Vec<PlantEvent>, PlantError> {
         let n = self.layout.n_members;
         if self.net.frictions.is_empty() {
             return Ok(Vec::new());
         }
-        self.evaluate_here();
-        let omega = &self.y[..n];
-        let inputs = &self.scratch.inputs;
-        let elements: Vec<ElementAtEvent> = self
-            .net
-            .frictions
-            .iter()
-            .zip(&self.modes.modes)
-            .map(|(f, &mode)| ElementAtEvent::of(f, mode, omega, inputs))
-            .collect();
-        let (net, cache) = (&self.net, &mut self.modes.cache);
-        let new_modes = mode_search::search(
-            &elements,
-            cause,
-            &self.scratch.tau_base,
-            |locked: LockSet| cache.get(net, locked),
-        )
-        .map_err(|e| match e {
-            ModeSearchError::TooManyCombinations {
-                elements,
-                combinations,
-            } => PlantError::TooManyModeCombinations {
-                time_s: self.t,
-                elements: elements.iter().map(|&i| self.net[i].name.clone()).collect(),
-                combinations,
-            },
-        })?;
-        let old_locked = lock_set(&self.modes.modes);
-        let new_locked = lock_set(&new_modes);
-        let energy = self.friction_energy();
         let mut events = Vec::new();
-        for (i, (&old, &new)) in self.modes.modes.iter().zip(&new_modes).enumerate() {
-            if old == new {
-                continue;
-            }
-            for &kind in transition(old, new, self.layout.one_way[i]) {
-                events.push(PlantEvent {
+        loop {
+            self.evaluate_here();
+            let omega = &self.y[..n];
+            let inputs = &self.scratch.inputs;
+            let elements: Vec<ElementAtEvent> = self
+                .net
+                .frictions
+                .iter()
+                .zip(&self.modes.modes)
+                .map(|(f, &mode)| ElementAtEvent::of(f, mode, omega, inputs))
+                .collect();
+            let (net, cache) = (&self.net, &mut self.modes.cache);
+            let new_modes = mode_search::search(
+                &elements,
+                cause,
+                &self.scratch.tau_base,
+                |locked: LockSet| cache.get(net, locked),
+            )
+            .map_err(|e| match e {
+                ModeSearchError::TooManyCombinations {
+                    elements,
+                    combinations,
+                } => PlantError::TooManyModeCombinations {
                     time_s: self.t,
-                    kind,
-                    element: FrictionId::new(i),
-                    friction_energy_j: energy.clone(),
-                });
+                    elements: elements.iter().map(|&i| self.net[i].name.clone()).collect(),
+                    combinations,
+                },
+            })?;
+            let old_locked = lock_set(&self.modes.modes);
+            let new_locked = lock_set(&new_modes);
+            let energy = self.friction_energy();
+            for (i, (&old, &new)) in self.modes.modes.iter().zip(&new_modes).enumerate() {
+                if old == new {
+                    continue;
+                }
+                for &kind in transition(old, new, self.layout.one_way[i]) {
+                    events.push(PlantEvent {
+                        time_s: self.t,
+                        kind,
+                        element: FrictionId::new(i),
+                        friction_energy_j: energy.clone(),
+                    });
+                }
+            }
+            if new_locked != old_locked || new_modes != self.modes.modes {
+                self.stats.mode_changes += 1;
+            }
+            self.modes.modes = new_modes;
+            self.modes.current = self.modes.cache.get(&self.net, new_locked);
+            self.slope.fresh = false;
+            if new_locked & !old_locked != 0 {
+                let before = self.net.kinetic_energy(&self.y[..n]);
+                self.modes.current.project(&mut self.y[..n]);
+                let after = self.net.kinetic_energy(&self.y[..n]);
+                self.energy.projection_loss_j += before - after;
+            }
+            // A new mode is a new right-hand side (and Jacobian).
+            self.solver.equations_changed();
+            self.evaluate_here();
+            self.fill_guards_start();
+            let beyond = self
+                .modes
+                .modes
+                .iter()
+                .zip(&self.guards.start)
+                .position(|(&m, &g)| m == FrictionMode::Locked && g < 0.0);
+            match beyond {
+                Some(i) if events.len() <= self.opts.max_events_per_tick => {
+                    cause = Some(FrictionId::new(i));
+                }
+                _ => return Ok(events),
             }
         }
-        if new_locked != old_locked || new_modes != self.modes.modes {
-            self.stats.mode_changes += 1;
-        }
-        self.modes.modes = new_modes;
-        self.modes.current = self.modes.cache.get(&self.net, new_locked);
-        self.slope.fresh = false;
-        if new_locked & !old_locked != 0 {
-            let before = self.net.kinetic_energy(&self.y[..n]);
-            self.modes.current.project(&mut self.y[..n]);
-            let after = self.net.kinetic_energy(&self.y[..n]);
-            self.energy.projection_loss_j += before - after;
-        }
-        // A new mode is a new right-hand side (and Jacobian).
-        self.solver.equations_changed();
-        Ok(events)
     }
 }

@@ -130,7 +130,7 @@ impl Plant {
     }
 
     /// Guard values at the current state into `guards.start`.
-    fn fill_guards_start(&mut self) {
+    pub(super) fn fill_guards_start(&mut self) {
         let n = self.layout.n_members;
         guards(
             &self.net,

@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::network::Member;
+use crate::plant::sources::TorqueSource;
 use crate::plant::{
     Channel, ChannelId, ChannelSource, FrictionElement, FrictionLaw, NormalisedClutchLaw,
 };
@@ -189,4 +190,60 @@ fn an_open_element_with_drag_slows_its_member_and_the_energy_balance_closes() {
         "{lost}"
     );
     assert!(balance.relative_residual < 1e-6, "{balance:?}");
+}
+
+/// A flywheel of 1 kg·m² turning at 1e-7 rad/s (zero slip to the mode search) in a brake of
+/// capacity C, pushed by C + 5e-9 N·m, with a drag of 0.1 N·m·s/rad·ω to the housing. At that
+/// speed the drag takes 1e-8 N·m of the push, so the search may lock the brake: its margin is
+/// 6e-9 N·m. Locked, the flywheel stands still, the drag is gone and the brake would carry 5e-9
+/// N·m beyond C, its guard at −4e-9 N·m from the start, which no crossing follows. The brake
+/// slips at once instead (with the rest of the push, 0.5 N·m, accelerating the flywheel).
+#[test]
+fn a_lock_whose_guard_starts_below_zero_after_the_projection_is_resolved_again_at_once() {
+    let brake = dry_clutch();
+    let capacity = brake.static_capacity(Direction::Forward, &[1.0]);
+    let mut net = Network::default();
+    net.members.push(Member {
+        name: "m0".into(),
+        inertia: 1.0,
+        translating: false,
+    });
+    for (name, law) in [
+        ("brake", brake.clone_box()),
+        ("drag", Drag { c: 0.1 }.clone_box()),
+    ] {
+        net.frictions.push(FrictionElement {
+            name: name.into(),
+            a: 0,
+            b: None,
+            law,
+        });
+    }
+    net.forces.push(Box::new(TorqueSource {
+        name: "push".into(),
+        member: 0,
+        reaction: None,
+        torque: ChannelId(1),
+    }));
+    let mut channels = Channels::default();
+    for (name, value) in [("engagement", 1.0), ("push_Nm", capacity + 5e-9)] {
+        channels.add(Channel {
+            name: name.into(),
+            source: ChannelSource::Held(value),
+            limits: (f64::NEG_INFINITY, f64::INFINITY),
+            dynamics: None,
+        });
+    }
+    let mut plant = Plant::new(net, channels, &[1e-7], SolverOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    use FrictionMode::{Free, Slipping};
+    assert_eq!(plant.modes(), [Slipping(Direction::Forward), Free]);
+    for tick in 1..=10 {
+        plant.begin_tick().unwrap();
+        plant.step_to(tick as f64 * 1e-3).unwrap();
+    }
+    // ω̇ = 0.5 − 0.1·ω N·m / 1 kg·m², ω ≈ 0.5·t.
+    let speed = plant.speeds()[0];
+    assert!((speed - 0.005).abs() < 1e-5, "{speed}");
+    assert_eq!(plant.modes(), [Slipping(Direction::Forward), Free]);
 }

@@ -1,7 +1,7 @@
 //! Broken variants of the default scene: each must be rejected, never panic, and the error must
 //! say where (line and column of the offending text), in which field, and what was expected.
 
-use shiftlab::scene::{SceneError, load_str};
+use shiftlab::scene::SceneError;
 use shiftlab::sim::Simulation;
 
 const JEEP: &str = include_str!("../scenes/jeep_wj_45rfe_1_2.ron");
@@ -38,8 +38,9 @@ fn position_at(text: &str, offset: usize) -> (usize, usize) {
 /// Loads, builds and constructs the simulation of `text`; the error it must end in.
 fn error_of(text: &str) -> SceneError {
     let result = std::panic::catch_unwind(|| {
-        let (scene, built) = load_str("bad.ron", text)?;
-        Simulation::new(&scene, built).map(|_| ())
+        let loaded = shiftlab::App::new().load_str("bad.ron", text)?;
+        drop(Simulation::new(loaded.resolved));
+        Ok::<(), SceneError>(())
     });
     match result {
         Ok(Err(e)) => e,
@@ -67,8 +68,10 @@ fn assert_error(e: &SceneError, at: (usize, usize), field: &str, says: &[&str]) 
 
 #[test]
 fn the_default_scene_itself_loads() {
-    let (scene, built) = load_str("good.ron", JEEP).unwrap_or_else(|e| panic!("{e}"));
-    Simulation::new(&scene, built).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = shiftlab::App::new()
+        .load_str("good.ron", JEEP)
+        .unwrap_or_else(|e| panic!("{e}"));
+    drop(Simulation::new(loaded.resolved));
 }
 
 #[test]
@@ -474,8 +477,10 @@ fn throttle_outside_0_to_1() {
         "signal: Constant(0.75)",
         "signal: Table([(0.0, 0.75), (2.0, 0.0), (3.0, 1.0)])",
     );
-    let (scene, built) = load_str("ok.ron", &text).unwrap_or_else(|e| panic!("{e}"));
-    Simulation::new(&scene, built).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = shiftlab::App::new()
+        .load_str("ok.ron", &text)
+        .unwrap_or_else(|e| panic!("{e}"));
+    drop(Simulation::new(loaded.resolved));
 }
 
 #[test]
@@ -685,10 +690,12 @@ fn a_start_speed_the_couplings_contradict() {
         r#"(name: "axle_input", inertia_kgm2: 0.025, speed_rad_s: 37.3)"#,
         1,
     );
-    let (scene, built) = load_str("good.ron", &text).unwrap_or_else(|e| panic!("{e}"));
-    let sim = Simulation::new(&scene, built).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = shiftlab::App::new()
+        .load_str("good.ron", &text)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let sim = Simulation::new(loaded.resolved);
     let plant = &sim.world.resource::<shiftlab::sim::resources::PlantRes>().0;
-    let wheel = plant.net.member("wheel").unwrap();
+    let wheel = plant.network().member("wheel").unwrap();
     assert!((plant.speeds()[wheel] - 10.0).abs() < 1e-12);
 }
 
@@ -724,7 +731,7 @@ fn a_gain_table_is_only_a_regular_ron_file() {
         let (tx, rx) = std::sync::mpsc::channel();
         let path = scene.clone();
         std::thread::spawn(move || {
-            let _ = tx.send(shiftlab::scene::load_file(&path).map(|_| ()));
+            let _ = tx.send(shiftlab::App::new().load_file(&path).map(|_| ()));
         });
         let e = rx
             .recv_timeout(std::time::Duration::from_secs(10))
@@ -734,4 +741,34 @@ fn a_gain_table_is_only_a_regular_ron_file() {
         assert!(e.message.contains(says), "{table}: {e}");
         assert!(!e.message.contains("root"), "{table}: {e}");
     }
+}
+
+#[test]
+fn more_friction_elements_than_a_lock_set_holds() {
+    // The default scene has two friction elements; 63 more make 65, one beyond the 64 a mode's
+    // lock set holds. The error is at the 65th and names every element beyond the 64th.
+    let extra: String = (0..63)
+        .map(|i| {
+            format!(
+                "\n        Clutch(name: \"extra{i}\", a: \"turbine\", b: \"input_sun\", \
+                 engagement: \"throttle\", mu: 0.1, peak: 1.1, geometry_m: 0.1, \
+                 normal_force_max_N: 10),"
+            )
+        })
+        .collect();
+    let text = variant(
+        "        // Drive shaft with the torque sensor",
+        &format!("{extra}\n        // Drive shaft with the torque sensor"),
+    );
+    let e = error_of(&text);
+    assert_error(
+        &e,
+        position_of(&text, r#"Clutch(name: "extra62""#),
+        "extra62",
+        &[
+            "65 friction elements",
+            "more than the 64",
+            "beyond the 64th: extra62",
+        ],
+    );
 }

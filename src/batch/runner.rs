@@ -7,7 +7,8 @@ use super::results::{
     CaseResult, Figures, Status, read_journal, write_csv, write_csv_from_journal,
 };
 use super::spec::SweepSpec;
-use crate::output::{OutputLock, RunFolder, Summary};
+use crate::App;
+use crate::output::{OutputLock, RunFolder};
 use crate::scene::Scene;
 use crate::sim::Simulation;
 use std::collections::{HashMap, HashSet};
@@ -98,12 +99,19 @@ pub fn journal_path(out: &Path) -> PathBuf {
 }
 
 /// Runs one case: set the parameters, build, simulate, summarise. Never panics.
-pub fn run_case(base: &Scene, spec: &SweepSpec, id: usize, trace_dir: Option<&Path>) -> CaseResult {
-    run_case_with(base, spec, id, case_values(spec, id), trace_dir)
+pub fn run_case(
+    app: &App,
+    base: &Scene,
+    spec: &SweepSpec,
+    id: usize,
+    trace_dir: Option<&Path>,
+) -> CaseResult {
+    run_case_with(app, base, spec, id, case_values(spec, id), trace_dir)
 }
 
 /// [`run_case`] with the case's parameter values already drawn.
 fn run_case_with(
+    app: &App,
     base: &Scene,
     spec: &SweepSpec,
     id: usize,
@@ -111,9 +119,10 @@ fn run_case_with(
     trace_dir: Option<&Path>,
 ) -> CaseResult {
     guarded(id, params.clone(), || {
-        let scene = crate::scene::paths::set(base, &spec.assignments(&params))?;
-        let (scene, built) = crate::scene::rebuild(&scene).map_err(|e| e.to_string())?;
-        let mut sim = Simulation::new(&scene, built).map_err(|e| e.to_string())?;
+        let scene = crate::scene::paths::set(app.kinds(), base, &spec.assignments(&params))?;
+        let loaded = app.rebuild(&scene).map_err(|e| e.to_string())?;
+        let scene = loaded.scene;
+        let mut sim = Simulation::new(loaded.resolved);
         // The case's folder (inside the locked sweep folder) when its trace is kept.
         let mut folder = trace_dir
             .map(|dir| RunFolder::prepare_inside_locked(&dir.join(id.to_string())))
@@ -122,16 +131,19 @@ fn run_case_with(
         match folder.as_mut() {
             None => sim = sim.without_trace(),
             Some(f) if scene.solver.stream_trace => {
-                sim.stream_trace_to(f.stream_trace().map_err(|e| e.to_string())?);
+                f.stream(&mut sim).map_err(|e| e.to_string())?
             }
             Some(_) => {}
         }
         let result = sim.run();
-        let summary = Summary::from_run(&scene, &result);
-        if let Some(f) = folder {
-            f.write(&result, &summary, false)
-                .map_err(|e| e.to_string())?;
-        }
+        let summary = match folder {
+            Some(f) => {
+                app.write_run_into(f, &scene, &result, false)
+                    .map_err(|e| e.to_string())?
+                    .0
+            }
+            None => app.summary(&scene, &result),
+        };
         Ok((Figures::from_summary(&summary), result.error))
     })
 }
@@ -199,18 +211,20 @@ pub fn check_sweep(base: &Scene, spec: &SweepSpec) -> std::io::Result<()> {
 /// (and with the `parquet` feature `results.parquet`) at the end. The output folder is locked
 /// for the sweep: another writer into it stops at once.
 pub fn run_sweep(
+    app: &App,
     base: &Scene,
     spec: &SweepSpec,
     opts: &SweepOptions,
 ) -> std::io::Result<SweepReport> {
     check_sweep(base, spec)?;
     let folder = OutputLock::acquire(&opts.out)?;
-    run_sweep_in(base, spec, opts, &folder)
+    run_sweep_in(app, base, spec, opts, &folder)
 }
 
 /// [`run_sweep`] into `folder`, the lock of `opts.out` that the caller holds (and keeps while it
 /// writes the plots and the gain table after the sweep).
 pub fn run_sweep_in(
+    app: &App,
     base: &Scene,
     spec: &SweepSpec,
     opts: &SweepOptions,
@@ -274,7 +288,7 @@ pub fn run_sweep_in(
                         .is_some_and(|s| s.load(Ordering::Relaxed));
                     if !stopped {
                         let params = sampler.values(id);
-                        let _ = tx.send(run_case_with(base, spec, id, params, trace_dir));
+                        let _ = tx.send(run_case_with(app, base, spec, id, params, trace_dir));
                     }
                 });
             });

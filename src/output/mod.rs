@@ -1,30 +1,35 @@
-//! What a run leaves behind for people and tools: `trace.csv`, `summary.json` and PNG plots.
+//! What a run leaves behind for people and tools: `trace.csv`, `summary.json` (its sections, see
+//! [`report`]) and PNG plots; and the comparison of several runs. Every file is written through a
+//! temporary file beside it ([`files`]), into a folder that one writer holds ([`RunFolder`],
+//! [`OutputLock`]).
 
 pub mod compare;
+pub mod csv;
 pub mod files;
 pub mod plots;
+pub mod report;
 pub mod run_folder;
 pub mod summary;
-pub mod trace;
-pub mod trace_budget;
 pub mod trace_sink;
 
+pub use crate::record::Trace;
+pub use crate::shift::PhaseInterval;
 pub use files::{OutputLock, TempFile, write_atomically, write_atomically_synced};
+pub use report::{Outputs, Plot, Report, RunView, SummarySection};
 pub use run_folder::RunFolder;
 pub use summary::Summary;
-pub use trace::{PhaseInterval, Trace};
 
-use crate::sim::RunResult;
 use std::path::Path;
 
-/// Writes `trace.csv`, `summary.json` and (if `plots`) the PNG plots into `dir`, a folder inside
-/// an output folder that is locked already (a sweep's case), or one no other writer uses;
-/// returns the names of the files written. A run on its own writes through a [`RunFolder`].
+/// Writes `trace.csv`, `summary.json`, the registered reports and (if `plots`) the registered
+/// plots into `dir`, a folder inside an output folder that is locked already (a sweep's case) or
+/// one no other writer uses; returns the names of the files written. A run on its own writes
+/// through a [`RunFolder`] it prepared before it ran.
 pub fn write_run(
     dir: &Path,
-    run: &RunResult,
-    summary: &Summary,
+    outputs: &Outputs,
+    view: &RunView<'_>,
     plots: bool,
 ) -> std::io::Result<Vec<String>> {
-    RunFolder::prepare_inside_locked(dir)?.write(run, summary, plots)
+    RunFolder::prepare_inside_locked(dir)?.write(outputs, view, plots)
 }

@@ -3,8 +3,9 @@
 //! before the simulation rather than after it, and a streamed trace has its file.
 
 use super::files::{OutputLock, TempFile, write_atomically};
-use super::{PhaseInterval, Summary, plots};
-use crate::sim::RunResult;
+use super::report::{Outputs, RunView};
+use super::trace_sink::TraceSink;
+use crate::sim::Simulation;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -48,55 +49,56 @@ impl RunFolder {
         &self.dir
     }
 
-    /// A handle on the trace file for [`crate::sim::Simulation::stream_trace_to`]: the run
-    /// writes its rows there, and [`RunFolder::write`] then only renames it into place.
-    pub fn stream_trace(&mut self) -> std::io::Result<std::fs::File> {
+    /// Streams `sim`'s trace into this folder's `trace.csv` as it is recorded (see
+    /// [`crate::sim::Simulation::stream_trace_to`]); [`RunFolder::write`] then only renames it
+    /// into place.
+    pub fn stream(&mut self, sim: &mut Simulation) -> std::io::Result<()> {
         let file = self.trace.file().try_clone()?;
+        let rows = sim.recording_plan(true).rows;
+        let sink = TraceSink::new(file, sim.column_names(), rows);
+        sim.stream_trace_to(Box::new(sink));
         self.streamed = true;
-        Ok(file)
+        Ok(())
     }
 
-    /// Writes `trace.csv` (unless it was streamed), `summary.json` and (if `plots`) the PNG
-    /// plots; returns the names of the files written. A streamed trace whose writing failed is
-    /// an error, and the incomplete file is removed.
+    /// Writes `trace.csv` (unless it was streamed), `summary.json`, the reports and (if `plots`)
+    /// the plots of `outputs`; returns the names of the files written. A streamed trace whose
+    /// writing failed is an error, and the incomplete file is removed.
     pub fn write(
         mut self,
-        run: &RunResult,
-        summary: &Summary,
+        outputs: &Outputs,
+        view: &RunView<'_>,
         plots: bool,
     ) -> std::io::Result<Vec<String>> {
+        let run = view.run;
         if self.streamed {
             if let Some(e) = run.trace_streamed.as_ref().and_then(|s| s.error.as_ref()) {
                 return Err(std::io::Error::other(format!("writing the trace: {e}")));
             }
         } else {
             let mut out = std::io::BufWriter::new(self.trace.file());
-            run.trace.write_csv_to(&mut out)?;
+            super::csv::write_trace_to(&run.trace, &mut out)?;
             out.flush()?;
         }
         self.trace.commit()?;
         let mut files = vec!["trace.csv".to_string()];
-        let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+        let json = outputs.summary_json(view).map_err(std::io::Error::other)?;
         write_atomically(&self.dir.join("summary.json"), |w| {
             w.write_all(json.as_bytes())
         })?;
         files.push("summary.json".to_string());
-        if plots {
-            let phases: Vec<PhaseInterval> = summary
-                .phase_intervals
+        let names = |paths: Vec<PathBuf>| -> Vec<String> {
+            paths
                 .iter()
-                .filter(|p| {
-                    p.name == "torque_phase" || p.name == "inertia_phase" || p.name == "fill"
-                })
-                .cloned()
-                .collect();
-            let written = plots::write_run_plots(&run.trace, &phases, &self.dir)
+                .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                .collect()
+        };
+        files.extend(names(outputs.write_reports(view, &self.dir)?));
+        if plots {
+            let written = outputs
+                .draw(view, &self.dir)
                 .map_err(|e| std::io::Error::other(e.to_string()))?;
-            files.extend(
-                written
-                    .iter()
-                    .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())),
-            );
+            files.extend(names(written));
         }
         Ok(files)
     }

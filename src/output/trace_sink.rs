@@ -1,9 +1,10 @@
 //! Streaming a trace to disk as it is recorded: each row is written to `trace.csv` (through the
 //! output folder's temporary file) the moment it is recorded, so a run of any length holds no
-//! trace in memory, only every k-th row for the plots (see [`super::trace_budget::PLOT_ROWS`]).
+//! trace in memory, only every k-th row for the plots (see [`crate::record::budget::PLOT_ROWS`]).
 //! The file is byte for byte what the held trace would have written.
 
-use super::trace::{Trace, write_csv_header, write_csv_row};
+use super::csv::{write_header, write_row};
+use crate::record::{RowSink, StreamedTrace, Trace};
 use std::fs::File;
 use std::io::Write;
 
@@ -34,16 +35,16 @@ impl TraceSink {
             buffer: Vec::with_capacity(BUFFER_BYTES + 4096),
             error: None,
             rows: 0,
-            keep_every: super::trace_budget::thinning(expected_rows),
+            keep_every: crate::record::budget::thinning(expected_rows),
             thinned: Trace::new(names.to_vec()),
         };
-        let header = write_csv_header(&mut sink.buffer, names);
+        let header = write_header(&mut sink.buffer, names);
         sink.note(header);
         sink
     }
 
     /// Writes one row (`time_s` first) in the phase `phase`.
-    pub fn push_row(&mut self, values: &[f64], phase: &str) {
+    fn push_row_now(&mut self, values: &[f64], phase: &str) {
         if self.rows.is_multiple_of(self.keep_every) {
             self.thinned.push_row(values, phase);
         }
@@ -51,7 +52,7 @@ impl TraceSink {
         if self.error.is_some() {
             return;
         }
-        let written = write_csv_row(&mut self.buffer, values, phase);
+        let written = write_row(&mut self.buffer, values, phase);
         self.note(written);
         if self.buffer.len() >= BUFFER_BYTES {
             self.flush();
@@ -96,11 +97,22 @@ impl TraceSink {
     }
 }
 
-/// How the streaming of a run's trace went.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StreamedTrace {
-    /// Rows written.
-    pub rows: u64,
-    /// The first write error, if a write failed (the file is then incomplete).
-    pub error: Option<String>,
+impl RowSink for TraceSink {
+    fn push_row(&mut self, values: &[f64], phase: &str) {
+        self.push_row_now(values, phase);
+    }
+
+    fn failed(&self) -> bool {
+        TraceSink::failed(self)
+    }
+
+    fn finish(self: Box<Self>) -> (Trace, StreamedTrace) {
+        let rows = self.rows();
+        let (kept, error) = TraceSink::finish(*self);
+        let report = StreamedTrace {
+            rows,
+            error: error.map(|e| e.to_string()),
+        };
+        (kept, report)
+    }
 }

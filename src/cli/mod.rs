@@ -1,10 +1,19 @@
-//! The `shiftlab` command line: run a scene, check a scene.
+//! The `shiftlab` command line as a library function: any composition of plugins gets the whole
+//! CLI (`run`, `check`, `compare`, `sweep`, `merge`) from a one-function `main`:
+//!
+//! ```no_run
+//! fn main() -> std::process::ExitCode {
+//!     shiftlab::cli::main(shiftlab::App::new() /* .with(MyPlugin) */)
+//! }
+//! ```
 
+use crate::App;
+use crate::output::files::safe_name;
+use crate::output::{OutputLock, RunFolder};
+use crate::scene::Loaded;
+use crate::sim::Simulation;
 use clap::{Parser, Subcommand};
-use shiftlab::output::files::safe_name;
-use shiftlab::output::summary::Summary;
-use shiftlab::output::{OutputLock, RunFolder};
-use shiftlab::sim::Simulation;
+use std::ffi::OsString;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +41,10 @@ enum Command {
         /// Skip the PNG plots.
         #[arg(long)]
         no_plots: bool,
+        /// Add a scene controller (or monitor) the scene does not list, written as in its
+        /// `controllers`, e.g. `--controller 'ShiftQuality(input: "turbine")'`; repeatable.
+        #[arg(long = "controller", value_name = "KIND(...)")]
+        controllers: Vec<String>,
     },
     /// Run a parameter sweep over a scene: one row per case in DIR/results.csv, plus plots.
     Sweep {
@@ -93,7 +106,9 @@ enum Command {
     },
 }
 
-fn main() -> ExitCode {
+/// The CLI's `main`: parses the process's arguments and runs the command with `app`'s kinds and
+/// outputs. Call it first thing in a binary's `main` (it restores the default SIGPIPE action).
+pub fn main(app: App) -> ExitCode {
     // Rust ignores SIGPIPE, so `shiftlab check scenes/*.ron | head -1` would panic in `println!`
     // once the reader has gone. A command-line tool should end quietly instead, as `cat` does.
     #[cfg(unix)]
@@ -102,13 +117,34 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
+    run(&app, std::env::args_os())
+}
+
+/// Runs the command line `args` (the first is the program's name) with `app`; for tests and for
+/// binaries that set up the process themselves.
+pub fn run<I, T>(app: &App, args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
     match cli.command {
         Command::Run {
             scene,
             out,
             no_plots,
-        } => run(&scene, out, no_plots),
+            controllers,
+        } => run_scene(app, &scene, out, no_plots, &controllers),
         Command::Sweep {
             scene,
             spec,
@@ -117,7 +153,7 @@ fn main() -> ExitCode {
             shard,
             resume,
             no_plots,
-        } => sweep(&scene, &spec, out, jobs, shard, resume, no_plots),
+        } => sweep(app, &scene, &spec, out, jobs, shard, resume, no_plots),
         Command::Merge {
             shards,
             out,
@@ -128,20 +164,22 @@ fn main() -> ExitCode {
             out,
             labels,
             no_plots,
-        } => compare(&scenes, out, labels, no_plots),
+        } => compare(app, &scenes, out, labels, no_plots),
         Command::Check { scenes } => {
             let mut failed = false;
             for path in scenes {
-                match shiftlab::scene::load_file(&path)
-                    .and_then(|(s, b)| Simulation::new(&s, b).map(|sim| (s, sim)))
-                {
-                    Ok((s, sim)) => match sim.check_memory(s.solver.stream_trace) {
-                        Ok(()) => println!("ok: {} ({})", path.display(), s.name),
-                        Err(e) => {
-                            eprintln!("{}", memory_error(&path, &e));
-                            failed = true;
+                match app.load_file(&path) {
+                    Ok(Loaded { scene, resolved }) => {
+                        // Spawning the world is part of the check: it must not fail either.
+                        let sim = Simulation::new(resolved);
+                        match sim.check_memory(scene.solver.stream_trace) {
+                            Ok(()) => println!("ok: {} ({})", path.display(), scene.name),
+                            Err(e) => {
+                                eprintln!("{}", memory_error(&path, &e));
+                                failed = true;
+                            }
                         }
-                    },
+                    }
                     Err(e) => {
                         eprint!("{}", scene_error(&e));
                         failed = true;
@@ -157,21 +195,24 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode {
-    let (scene, built) = match shiftlab::scene::load_file(path) {
+fn run_scene(
+    app: &App,
+    path: &std::path::Path,
+    out: Option<PathBuf>,
+    no_plots: bool,
+    controllers: &[String],
+) -> ExitCode {
+    let loaded = app
+        .load_file(path)
+        .and_then(|loaded| with_controllers(app, loaded, controllers));
+    let Loaded { scene, resolved } = match loaded {
         Ok(x) => x,
         Err(e) => {
             eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
-    let mut sim = match Simulation::new(&scene, built) {
-        Ok(s) => s,
-        Err(e) => {
-            eprint!("{}", scene_error(&e));
-            return ExitCode::FAILURE;
-        }
-    };
+    let mut sim = Simulation::new(resolved);
     let streamed = scene.solver.stream_trace;
     if let Err(e) = sim.check_memory(streamed) {
         eprintln!("{}", memory_error(path, &e));
@@ -187,21 +228,15 @@ fn run(path: &std::path::Path, out: Option<PathBuf>, no_plots: bool) -> ExitCode
             return ExitCode::FAILURE;
         }
     };
-    if streamed {
-        match folder.stream_trace() {
-            Ok(file) => sim.stream_trace_to(file),
-            Err(e) => {
-                eprintln!("error: {}: {e}", dir.display());
-                return ExitCode::FAILURE;
-            }
-        }
+    if streamed && let Err(e) = folder.stream(&mut sim) {
+        eprintln!("error: {}: {e}", dir.display());
+        return ExitCode::FAILURE;
     }
     let started = std::time::Instant::now();
     let result = sim.run();
     let elapsed = started.elapsed();
-    let summary = Summary::from_run(&scene, &result);
-    match folder.write(&result, &summary, !no_plots) {
-        Ok(files) => {
+    match app.write_run_into(folder, &scene, &result, !no_plots) {
+        Ok((summary, files)) => {
             println!("{}", summary.headline());
             println!(
                 "simulated {:.3} s in {:.1} ms; wrote {}",
@@ -235,11 +270,33 @@ fn memory_error(path: &std::path::Path, message: &str) -> String {
     )
 }
 
+/// The scene with the command line's `--controller` entries added to its `controllers` (each
+/// read as a scene's entry is, its errors placed in the argument), resolved again.
+fn with_controllers(
+    app: &App,
+    loaded: Loaded,
+    controllers: &[String],
+) -> Result<Loaded, crate::scene::SceneError> {
+    if controllers.is_empty() {
+        return Ok(loaded);
+    }
+    let mut scene = loaded.scene;
+    for (i, text) in controllers.iter().enumerate() {
+        let entry: crate::shift::control::ControllerEntry = crate::scene::load::parse_with_kinds(
+            app.kinds(),
+            &format!("<--controller {}>", i + 1),
+            text,
+        )?;
+        scene.controllers.push(entry);
+    }
+    app.rebuild(&scene)
+}
+
 /// A scene error as printed: a code frame over the scene's text (see `SceneError::render`),
 /// coloured only when stderr is a terminal and `NO_COLOR` is unset. The frame itself is printed
 /// always, also into pipes and CI logs, because the marked line is the most useful part of the
 /// message there too; only the ANSI colours would be noise in a file.
-fn scene_error(e: &shiftlab::scene::SceneError) -> String {
+fn scene_error(e: &crate::scene::SceneError) -> String {
     use std::io::IsTerminal;
     let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
     e.render_file(color)
@@ -264,7 +321,9 @@ fn parse_shard(text: &str) -> Result<(usize, usize), String> {
     Ok((i - 1, n))
 }
 
+#[allow(clippy::too_many_arguments)]
 fn sweep(
+    app: &App,
     scene_path: &std::path::Path,
     spec_path: &std::path::Path,
     out: Option<PathBuf>,
@@ -273,14 +332,14 @@ fn sweep(
     resume: bool,
     no_plots: bool,
 ) -> ExitCode {
-    let (scene, _) = match shiftlab::scene::load_file(scene_path) {
-        Ok(x) => x,
+    let scene = match app.load_file(scene_path) {
+        Ok(x) => x.scene,
         Err(e) => {
             eprint!("{}", scene_error(&e));
             return ExitCode::FAILURE;
         }
     };
-    let spec = match shiftlab::batch::load_spec(spec_path) {
+    let spec = match crate::batch::load_spec(spec_path) {
         Ok(s) => s,
         Err(e) => {
             eprint!("{}", scene_error(&e));
@@ -303,7 +362,7 @@ fn sweep(
             eprintln!("\nstopping: finishing the running cases (Ctrl-C again to quit now)");
         });
     }
-    if let Err(e) = shiftlab::batch::check_sweep(&scene, &spec) {
+    if let Err(e) = crate::batch::check_sweep(&scene, &spec) {
         eprintln!("error: sweep: {e}");
         return ExitCode::FAILURE;
     }
@@ -315,7 +374,7 @@ fn sweep(
             return ExitCode::FAILURE;
         }
     };
-    let opts = shiftlab::batch::SweepOptions {
+    let opts = crate::batch::SweepOptions {
         out: out.clone(),
         jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
         shard: shard.unwrap_or((0, 1)),
@@ -323,7 +382,7 @@ fn sweep(
         progress: true,
         stop: Some(stop),
     };
-    let report = match shiftlab::batch::run_sweep_in(&scene, &spec, &opts, &folder) {
+    let report = match crate::batch::run_sweep_in(app, &scene, &spec, &opts, &folder) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: sweep into {}: {e}", out.display());
@@ -361,15 +420,15 @@ fn sweep(
 
 /// What a sweep folder gets besides results.csv: the best case per load case and the gain table
 /// (with an objective), and the plots.
-fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots: bool) {
+fn sweep_outputs(spec: &crate::batch::SweepSpec, dir: &std::path::Path, plots: bool) {
     if !plots && spec.objective.is_none() {
         // Nothing to do that needs the rows in memory: results.csv is already written.
         return;
     }
-    let rows = shiftlab::batch::results::read_journal(&shiftlab::batch::runner::journal_path(dir));
+    let rows = crate::batch::results::read_journal(&crate::batch::runner::journal_path(dir));
     if let Some(objective) = &spec.objective {
-        let best = shiftlab::batch::best_per_load_case(spec, objective, &rows);
-        let table = shiftlab::batch::gain_table(spec, &best);
+        let best = crate::batch::best_per_load_case(spec, objective, &rows);
+        let table = crate::batch::gain_table(spec, &best);
         let columns = spec.columns();
         for b in &best {
             let values: Vec<String> = columns
@@ -393,7 +452,7 @@ fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots
         match ron::ser::to_string_pretty(&table, pretty) {
             Ok(text) => {
                 let path = dir.join("gain_table.ron");
-                match shiftlab::output::write_atomically(&path, |w| w.write_all(text.as_bytes())) {
+                match crate::output::write_atomically(&path, |w| w.write_all(text.as_bytes())) {
                     Ok(()) => println!("wrote {}", path.display()),
                     Err(e) => eprintln!("warning: {}: {e}", path.display()),
                 }
@@ -404,7 +463,7 @@ fn sweep_outputs(spec: &shiftlab::batch::SweepSpec, dir: &std::path::Path, plots
     if !plots {
         return;
     }
-    match shiftlab::batch::plots::write_sweep_plots(spec, &rows, dir) {
+    match crate::batch::plots::write_sweep_plots(spec, &rows, dir) {
         Ok(files) if !files.is_empty() => println!(
             "plots: {}",
             files
@@ -426,14 +485,14 @@ fn merge(shards: &[PathBuf], out: &std::path::Path, no_plots: bool) -> ExitCode 
             return ExitCode::FAILURE;
         }
     };
-    match shiftlab::batch::merge_into(shards, &folder) {
+    match crate::batch::merge_into(shards, &folder) {
         Ok(n) => {
             println!(
                 "merged {n} cases from {} folders into {}",
                 shards.len(),
                 out.join("results.csv").display()
             );
-            if let Ok(spec) = shiftlab::batch::runner::read_folder_spec(out) {
+            if let Ok(spec) = crate::batch::runner::read_folder_spec(out) {
                 sweep_outputs(&spec, out, !no_plots);
             }
             ExitCode::SUCCESS
@@ -446,12 +505,13 @@ fn merge(shards: &[PathBuf], out: &std::path::Path, no_plots: bool) -> ExitCode 
 }
 
 fn compare(
+    app: &App,
     paths: &[PathBuf],
     out: Option<PathBuf>,
     labels: Option<Vec<String>>,
     no_plots: bool,
 ) -> ExitCode {
-    use shiftlab::output::compare;
+    use crate::output::compare;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("compare"));
     // Held until the plots are written; taken before the runs, so a busy folder costs no run.
     let _folder = match OutputLock::acquire(&dir) {
@@ -463,21 +523,19 @@ fn compare(
     };
     let mut runs = Vec::new();
     for path in paths {
-        let loaded = shiftlab::scene::load_file(path)
-            .and_then(|(scene, built)| Simulation::new(&scene, built).map(|sim| (scene, sim)));
-        let (scene, sim) = match loaded {
+        let Loaded { scene, resolved } = match app.load_file(path) {
             Ok(x) => x,
             Err(e) => {
                 eprint!("{}", scene_error(&e));
                 return ExitCode::FAILURE;
             }
         };
-        let result = sim.run();
+        let result = Simulation::new(resolved).run();
         if let Some(e) = &result.error {
             eprintln!("error: {}: the run failed: {e}", path.display());
             return ExitCode::FAILURE;
         }
-        let summary = Summary::from_run(&scene, &result);
+        let summary = app.summary(&scene, &result);
         runs.push((summary, result.trace));
     }
     let names: Vec<&str> = runs.iter().map(|(s, _)| s.scene.as_str()).collect();
@@ -507,7 +565,7 @@ fn compare(
     ]
     .into_iter()
     .try_for_each(|(file, text)| {
-        shiftlab::output::write_atomically(&dir.join(file), |w| w.write_all(text.as_bytes()))
+        crate::output::write_atomically(&dir.join(file), |w| w.write_all(text.as_bytes()))
     });
     if let Err(e) = written {
         eprintln!("error: writing into {}: {e}", dir.display());

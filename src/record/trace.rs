@@ -1,18 +1,5 @@
-//! The recorded time series of one run: one row per control tick, named columns in SI units.
-
-use std::io::Write;
-use std::path::Path;
-
-/// A time interval in which the transmission was in one named shift phase.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct PhaseInterval {
-    /// Phase name as written in the trace's `phase` column (for example `torque_phase`).
-    pub name: String,
-    /// Start of the interval, s.
-    pub start_s: f64,
-    /// End of the interval, s.
-    pub end_s: f64,
-}
+//! The recorded time series of one run: one row per recorded control tick, named columns in SI
+//! units, and the shift phase of each row.
 
 /// Table of samples. The first column is always `time_s`; every row also carries the name of the
 /// shift phase the transmission was in at that sample. Rows are stored as they are recorded, one
@@ -117,44 +104,4 @@ impl Trace {
     pub fn phase(&self, row: usize) -> &str {
         &self.phase_names[self.phase_of_row[row] as usize]
     }
-
-    /// Writes the trace as CSV: a header row, then one row per sample; the `phase` column follows
-    /// `time_s`. Numbers are written in Rust's shortest round-trip form, so a rerun that produces the
-    /// same numbers produces the same bytes.
-    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
-        super::files::write_atomically(path, |out| self.write_csv_to(out))
-    }
-
-    /// Writes the trace as CSV into `out` (see [`Trace::write_csv`]).
-    pub fn write_csv_to(&self, out: &mut impl Write) -> std::io::Result<()> {
-        write_csv_header(out, &self.names)?;
-        for row in 0..self.len() {
-            write_csv_row(out, self.row(row), self.phase(row))?;
-        }
-        out.flush()
-    }
-}
-
-/// The CSV header of a trace with the numeric columns `names` (`time_s` first): the `phase`
-/// column follows `time_s`.
-pub(crate) fn write_csv_header(out: &mut impl Write, names: &[String]) -> std::io::Result<()> {
-    write!(out, "time_s,phase")?;
-    for name in &names[1..] {
-        write!(out, ",{name}")?;
-    }
-    writeln!(out)
-}
-
-/// One CSV row of a trace: `values` (`time_s` first) in Rust's shortest round-trip form, with
-/// the phase after the time.
-pub(crate) fn write_csv_row(
-    out: &mut impl Write,
-    values: &[f64],
-    phase: &str,
-) -> std::io::Result<()> {
-    write!(out, "{},{phase}", values[0])?;
-    for v in &values[1..] {
-        write!(out, ",{v}")?;
-    }
-    writeln!(out)
 }

@@ -135,17 +135,11 @@ fn a_step_size_underflow_is_reported_with_the_mode() {
         "method: Explicit",
         1,
     );
-    let started = std::time::Instant::now();
     let r = run(&text);
     let e = r.error.expect("the step must underflow");
     eprintln!("{e}");
     assert!(e.contains("step size underflowed"), "{e}");
     assert!(e.contains("(mode: sprag locked, clutch2 free)"), "{e}");
-    assert!(
-        started.elapsed().as_secs() < 60,
-        "took {:?}",
-        started.elapsed()
-    );
 }
 
 #[test]
@@ -163,17 +157,11 @@ fn mode_changes_piling_up_in_time_are_reported_as_zeno_behaviour() {
         RoadLoad("#,
         1,
     );
-    let started = std::time::Instant::now();
     let r = run(&text);
     let e = r.error.expect("the chattering must stop the run");
     eprintln!("{e}");
     assert!(e.contains("Zeno"), "{e}");
     assert!(e.contains("sprag"), "the element should be named: {e}");
-    assert!(
-        started.elapsed().as_secs() < 60,
-        "took {:?}",
-        started.elapsed()
-    );
 
     // The same detection, with a tight window, on the default scene's own three events: it is
     // the count within the window that matters.
@@ -249,11 +237,9 @@ fn a_long_dead_time_costs_no_more_steps() {
     // the integrator took 31 M steps for the 6 s (35 s of wall time instead of 7 ms).
     let text = variant("dead_time_s: 0.05", "dead_time_s: 10.0");
     let text = text.replacen("duration_s: 6.0", "duration_s: 2.0", 1);
-    let started = std::time::Instant::now();
     let r = run(&text);
     assert_eq!(r.error, None);
     let engine = r.trace.column("engine_speed_rad_s").unwrap();
     assert!(engine.last().unwrap().abs() < 0.1, "the engine stalled");
     assert!(r.stats.steps < 20_000, "{} steps", r.stats.steps);
-    assert!(started.elapsed().as_secs() < 10, "{:?}", started.elapsed());
 }

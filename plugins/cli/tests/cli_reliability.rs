@@ -24,6 +24,10 @@ fn shiftlab(args: &[&str], cwd: &Path) -> Output {
         .expect("shiftlab runs")
 }
 
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -247,7 +251,6 @@ fn a_folder_in_use_is_refused_before_anything_runs() {
         vec!["merge", dir.to_str().unwrap(), "--out", out_s],
     ];
     for args in commands {
-        let started = std::time::Instant::now();
         let o = shiftlab(&args, &dir);
         assert!(!o.status.success(), "{args:?}");
         assert!(
@@ -255,9 +258,11 @@ fn a_folder_in_use_is_refused_before_anything_runs() {
             "{}",
             stderr(&o)
         );
+        // Refused before it ran anything: no run's headline, no sweep progress.
         assert!(
-            started.elapsed().as_secs() < 5,
-            "{args:?} ran before refusing"
+            stdout(&o).is_empty(),
+            "{args:?} ran before refusing: {}",
+            stdout(&o)
         );
     }
     assert_eq!(
@@ -388,7 +393,6 @@ fn a_run_too_large_for_memory_is_refused_before_it_allocates() {
         vec!["run", scene.as_str(), "--out", out.to_str().unwrap()],
     ];
     for args in commands {
-        let started = std::time::Instant::now();
         let o = shiftlab(&args, &dir);
         assert!(!o.status.success(), "{args:?} accepted it");
         let e = stderr(&o);
@@ -399,11 +403,7 @@ fn a_run_too_large_for_memory_is_refused_before_it_allocates() {
         ] {
             assert!(e.contains(says), "{args:?}: `{e}` should say `{says}`");
         }
-        assert!(
-            started.elapsed().as_secs() < 5,
-            "{args:?} took {:?}",
-            started.elapsed()
-        );
+        assert!(stdout(&o).is_empty(), "{args:?} ran: {}", stdout(&o));
     }
     assert!(!out.exists(), "run made no folder");
 }
@@ -427,7 +427,6 @@ fn a_streamed_trace_that_cannot_be_written_fails_the_run() {
         env!("CARGO_BIN_EXE_shiftlab"),
         out.display()
     );
-    let started = std::time::Instant::now();
     let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
     assert!(!o.status.success());
     assert!(
@@ -441,6 +440,14 @@ fn a_streamed_trace_that_cannot_be_written_fails_the_run() {
         temporary_files(&out)
     );
     assert!(!out.join("trace.csv").exists());
-    // It stopped soon after the disk was full, not at the end of the 600 s.
-    assert!(started.elapsed().as_secs() < 20, "{:?}", started.elapsed());
+    // It stopped soon after the file was full (2000 blocks, about 2 s of this trace), not at the
+    // end of the 600 s: the message gives the time it stopped at.
+    let e = stderr(&o);
+    let stopped_s: f64 = e
+        .split("at t = ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no stop time in {e}"));
+    assert!(stopped_s < 60.0, "stopped at {stopped_s} s: {e}");
 }

@@ -318,6 +318,69 @@ impl FrictionLaw for OneWayLaw {
     }
 }
 
+/// A one-way clutch in parallel with a clutch of its own (Modelica's `OneWayClutch`, "parallel
+/// connection of freewheel and clutch"): the freewheel carries any torque `Forward` (a drives b)
+/// and never slips that way; overrunning (b ahead of a, slip < 0) the clutch resists with its
+/// sliding torque `μ · r_geo · f_max · f` and, at zero slip, holds up to `peak` times that. With
+/// f ≤ 0 it overruns freely, as the sprag does.
+///
+/// Unlike [`OneWayLaw`] it is not [`is_one_way`](FrictionLaw::is_one_way): its overrunning is a
+/// slip with friction, so the mode search treats it as any clutch whose forward capacity is
+/// infinite (it locks whenever the carried torque is forward or within the clutch's hold). Start it
+/// at zero slip or overrunning: a freewheel cannot slip forward, and this law has no answer for it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngagedOneWayLaw {
+    /// The parallel clutch (its engagement channel f, μ, peak, geometry and normal force).
+    pub clutch: NormalisedClutchLaw,
+}
+
+impl FrictionLaw for EngagedOneWayLaw {
+    /// The freewheel is always engaged; the clutch's own engagement only sets its torque.
+    #[inline]
+    fn engagement(&self, _inputs: &[f64]) -> f64 {
+        1.0
+    }
+
+    #[inline]
+    fn kinetic_torque(&self, direction: Direction, slip_abs: f64, inputs: &[f64]) -> f64 {
+        self.clutch.kinetic_torque(direction, slip_abs, inputs)
+    }
+
+    #[inline]
+    fn static_capacity(&self, direction: Direction, inputs: &[f64]) -> f64 {
+        match direction {
+            Direction::Forward => f64::INFINITY,
+            Direction::Backward => self.clutch.static_capacity(direction, inputs),
+        }
+    }
+
+    fn channel(&self) -> Option<ChannelId> {
+        self.clutch.channel()
+    }
+
+    /// The clutch's inverse overrunning; `None` driving, where the freewheel carries any torque
+    /// whatever the clutch does.
+    fn command_for_torque(
+        &self,
+        direction: Direction,
+        torque: f64,
+        slip_abs: Option<f64>,
+    ) -> Option<f64> {
+        match direction {
+            Direction::Forward => None,
+            Direction::Backward => self.clutch.command_for_torque(direction, torque, slip_abs),
+        }
+    }
+
+    fn clone_box(&self) -> Box<dyn FrictionLaw> {
+        Box::new(self.clone())
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
 /// A friction element between member `a` and member `b` (or the housing when `b` is `None`: a brake).
 #[derive(Debug, Clone)]
 pub struct FrictionElement {

@@ -16,6 +16,7 @@ pub use channels::{Channel, ChannelId, ChannelSource, Channels};
 pub use dynamics::{ChannelDynamics, FirstOrderLag};
 pub use force::{EvalCtx, ForceElement, Power};
 pub use friction::{
-    Direction, FrictionElement, FrictionLaw, NormalisedClutchLaw, OneWayLaw, WetClutchLaw,
+    Direction, EngagedOneWayLaw, FrictionElement, FrictionLaw, NormalisedClutchLaw, OneWayLaw,
+    WetClutchLaw,
 };
 pub use signal::Signal;

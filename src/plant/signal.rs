@@ -49,6 +49,9 @@ pub enum Signal {
     Rise { delay_s: f64, p0: f64, tau_s: f64 },
     /// The sum of the signals.
     Sum(Vec<Signal>),
+    /// The product of the signals (1 for none): a source gated by a 0/1 signal, as Modelica's
+    /// `Blocks.Math.Product` feeding a torque or force input.
+    Product(Vec<Signal>),
     /// `factor · signal`.
     Scale { factor: f64, signal: Box<Signal> },
 }
@@ -113,6 +116,7 @@ impl Signal {
                 }
             }
             Signal::Sum(parts) => parts.iter().map(|s| s.eval(t)).sum(),
+            Signal::Product(parts) => parts.iter().map(|s| s.eval(t)).product(),
             Signal::Scale { factor, signal } => factor * signal.eval(t),
         }
     }
@@ -146,7 +150,7 @@ impl Signal {
             }
             Signal::Table(points) => points.iter().map(|p| p.0).find(|&x| x > t),
             Signal::Rise { delay_s, .. } => after(*delay_s),
-            Signal::Sum(parts) => parts
+            Signal::Sum(parts) | Signal::Product(parts) => parts
                 .iter()
                 .filter_map(|s| s.next_breakpoint(t))
                 .reduce(f64::min),
@@ -175,6 +179,15 @@ impl Signal {
             Signal::Sum(parts) => parts.iter().fold((0.0, 0.0), |(lo, hi), s| {
                 let (a, b) = s.range();
                 (lo + a, hi + b)
+            }),
+            // The extremes of a product of intervals are products of their ends.
+            Signal::Product(parts) => parts.iter().fold((1.0, 1.0), |(lo, hi), s| {
+                let (a, b) = s.range();
+                let ends = [lo * a, lo * b, hi * a, hi * b];
+                ends.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                        (l.min(x), h.max(x))
+                    })
             }),
             Signal::Scale { factor, signal } => {
                 let (a, b) = signal.range();
@@ -212,7 +225,9 @@ impl Signal {
             Signal::Rise { tau_s, .. } if *tau_s < 0.0 => {
                 Err(format!("Rise tau_s = {tau_s} must not be negative"))
             }
-            Signal::Sum(parts) => parts.iter().try_for_each(Signal::validate),
+            Signal::Sum(parts) | Signal::Product(parts) => {
+                parts.iter().try_for_each(Signal::validate)
+            }
             Signal::Scale { signal, .. } => signal.validate(),
             _ => Ok(()),
         }
@@ -248,6 +263,49 @@ mod tests {
         assert!((s.eval(0.3) - expected).abs() < 1e-9);
         assert_eq!(s.next_breakpoint(0.0), Some(0.1));
         assert_eq!(s.next_breakpoint(0.1), None);
+    }
+
+    #[test]
+    fn a_product_gates_a_source_and_keeps_every_edge() {
+        // A 10 N·m sine gated on between 0.3 s and 0.95 s of every 1.3 s.
+        let gate = Signal::Pulse {
+            start_s: 0.3,
+            width_s: 0.65,
+            period_s: 1.3,
+            low: 0.0,
+            high: 1.0,
+        };
+        let sine = Signal::Sine {
+            amplitude: 10.0,
+            frequency_hz: 3.0,
+            phase_rad: 0.0,
+            offset: 0.0,
+        };
+        let p = Signal::Product(vec![sine.clone(), gate.clone()]);
+        for t in [0.1, 0.35, 0.5, 0.94, 0.96, 1.7] {
+            assert_eq!(p.eval(t), sine.eval(t) * gate.eval(t), "t = {t}");
+        }
+        assert_eq!(p.eval(0.2), 0.0);
+        assert_eq!(p.next_breakpoint(0.0), Some(0.3));
+        assert_eq!(p.next_breakpoint(0.3), gate.next_breakpoint(0.3));
+        assert_eq!(p.range(), (-10.0, 10.0));
+        // A product of two ranges that straddle zero: −2·3 and 2·3 are the extremes.
+        let q = Signal::Product(vec![
+            Signal::Ramp {
+                start_s: 0.0,
+                duration_s: 1.0,
+                from: -2.0,
+                to: 1.0,
+            },
+            Signal::Ramp {
+                start_s: 0.0,
+                duration_s: 1.0,
+                from: 3.0,
+                to: -3.0,
+            },
+        ]);
+        assert_eq!(q.range(), (-6.0, 6.0));
+        assert_eq!(Signal::Product(Vec::new()).eval(1.0), 1.0);
     }
 
     #[test]

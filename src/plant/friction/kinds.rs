@@ -1,10 +1,12 @@
 //! The friction part kinds of the core: `WetClutch(...)` (eqs 3.29–3.30; without `b` a brake),
-//! `Clutch(...)` (a normalised engagement force, as Modelica's) and `OneWayClutch(...)`.
+//! `Clutch(...)` (a normalised engagement force, as Modelica's) and `OneWayClutch(...)` (a sprag,
+//! or with `clutch: (...)` Modelica's engaged one-way clutch).
 
 #![allow(non_snake_case)] // field names carry their units (`_Pa`, `_N`)
 
-use super::{NormalisedClutchLaw, OneWayLaw, WetClutchLaw};
+use super::{EngagedOneWayLaw, NormalisedClutchLaw, OneWayLaw, WetClutchLaw};
 use crate::scene::error::SceneError;
+use crate::scene::error::Step;
 use crate::scene::part::{Part, PartCtx};
 use serde::{Deserialize, Serialize};
 
@@ -124,34 +126,22 @@ impl Part for ClutchSpec {
     fn build(&self, ctx: &mut PartCtx<'_>) -> Result<(), SceneError> {
         let a = ctx.member("a", &self.a)?;
         let b = self.b.as_ref().map(|b| ctx.member("b", b)).transpose()?;
-        let engagement = ctx.channel("engagement", &self.engagement)?;
-        ctx.positive("mu", self.mu, "friction coefficient")?;
-        if self.peak < 1.0 {
-            return Err(ctx.err(
-                "peak",
-                format!(
-                    "expected a break-away/sliding ratio >= 1, got {}",
-                    self.peak
-                ),
-            ));
-        }
-        ctx.positive("normal_force_max_N", self.normal_force_max_N, "force in N")?;
-        ctx.add_friction(
-            a,
-            b,
-            NormalisedClutchLaw {
-                mu: self.mu,
-                peak: self.peak,
-                geometry_m: self.geometry_m,
-                normal_force_max_n: self.normal_force_max_N,
-                engagement,
-            },
-        );
+        let law = normalised_clutch(
+            ctx,
+            None,
+            &self.engagement,
+            self.mu,
+            self.peak,
+            self.geometry_m,
+            self.normal_force_max_N,
+        )?;
+        ctx.add_friction(a, b, law);
         Ok(())
     }
 }
 
-/// A one-way (sprag) clutch: `a` drives `b`, `b` may overrun.
+/// A one-way (sprag) clutch: `a` drives `b`, `b` may overrun. With a `clutch`, a clutch in
+/// parallel resists the overrunning (Modelica's `OneWayClutch`): see [`EngagedOneWayLaw`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "OneWayClutch", deny_unknown_fields)]
 pub struct OneWayClutchSpec {
@@ -161,6 +151,28 @@ pub struct OneWayClutchSpec {
     pub a: String,
     /// Driven member.
     pub b: String,
+    /// The clutch in parallel with the freewheel, if any.
+    #[serde(default)]
+    pub clutch: Option<ParallelClutchSpec>,
+}
+
+/// The clutch of an engaged one-way clutch, written as a [`ClutchSpec`]'s torque fields: sliding
+/// torque `μ · r_geo · f_max · f` while overrunning, `peak` times that held at zero slip.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParallelClutchSpec {
+    /// Engagement channel f (normally 0..1).
+    pub engagement: String,
+    /// Sliding friction coefficient.
+    pub mu: f64,
+    /// Ratio of break-away to sliding torque.
+    #[serde(default = "default_peak")]
+    pub peak: f64,
+    /// Geometry factor (effective radius × faces), m.
+    #[serde(default = "default_geo")]
+    pub geometry_m: f64,
+    /// Normal force at f = 1, N.
+    pub normal_force_max_N: f64,
 }
 
 impl Part for OneWayClutchSpec {
@@ -173,7 +185,68 @@ impl Part for OneWayClutchSpec {
     fn build(&self, ctx: &mut PartCtx<'_>) -> Result<(), SceneError> {
         let a = ctx.member("a", &self.a)?;
         let b = ctx.member("b", &self.b)?;
-        ctx.add_friction(a, Some(b), OneWayLaw);
+        match &self.clutch {
+            None => {
+                ctx.add_friction(a, Some(b), OneWayLaw);
+            }
+            Some(c) => {
+                let clutch = normalised_clutch(
+                    ctx,
+                    Some("clutch"),
+                    &c.engagement,
+                    c.mu,
+                    c.peak,
+                    c.geometry_m,
+                    c.normal_force_max_N,
+                )?;
+                ctx.add_friction(a, Some(b), EngagedOneWayLaw { clutch });
+            }
+        }
         Ok(())
     }
+}
+
+/// A [`NormalisedClutchLaw`] from a clutch's fields, checked. `within` is the field of the part
+/// that holds them (`Some("clutch")` for an engaged one-way clutch's clutch), so that an error
+/// points at the field where it is written.
+#[allow(non_snake_case)] // the unit is part of the name
+fn normalised_clutch(
+    ctx: &PartCtx<'_>,
+    within: Option<&'static str>,
+    engagement: &str,
+    mu: f64,
+    peak: f64,
+    geometry_m: f64,
+    normal_force_max_N: f64,
+) -> Result<NormalisedClutchLaw, SceneError> {
+    let err = |field: &'static str, message: String| match within {
+        None => ctx.err(field, message),
+        Some(outer) => ctx.err_in(
+            &[Step::Field(outer), Step::Field(field)],
+            &format!("{outer}.{field}"),
+            message,
+        ),
+    };
+    let engagement = ctx
+        .channel("engagement", engagement)
+        .map_err(|e| err("engagement", e.message))?;
+    let positive = |field: &'static str, v: f64, what: &str| {
+        ctx.positive(field, v, what)
+            .map_err(|e| err(field, e.message))
+    };
+    positive("mu", mu, "friction coefficient")?;
+    if peak < 1.0 {
+        return Err(err(
+            "peak",
+            format!("expected a break-away/sliding ratio >= 1, got {peak}"),
+        ));
+    }
+    positive("normal_force_max_N", normal_force_max_N, "force in N")?;
+    Ok(NormalisedClutchLaw {
+        mu,
+        peak,
+        geometry_m,
+        normal_force_max_n: normal_force_max_N,
+        engagement,
+    })
 }

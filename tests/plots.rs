@@ -1,5 +1,6 @@
-//! Integration tests of the PNG plots: the expected files appear, are real PNGs with content, and
-//! degenerate traces (empty, constant, NaN/inf) do not panic.
+//! Integration tests of the plots: the expected files appear, are real PNGs with content and
+//! SVGs that parse as XML with the series they should have, and degenerate traces (empty,
+//! constant, NaN/inf) do not panic.
 
 use std::path::{Path, PathBuf};
 
@@ -108,8 +109,43 @@ fn upshift_trace() -> (Trace, Vec<PhaseInterval>) {
     (trace, phases)
 }
 
+/// The text of every `<text>` element of the SVG `path`, in document order (after checking that
+/// it parses as XML with an `<svg>` root).
+fn svg_texts(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let doc = roxmltree::Document::parse(&text)
+        .unwrap_or_else(|e| panic!("{} is not XML: {e}", path.display()));
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_string())
+        .collect()
+}
+
+/// The stroke colours of the data lines of the SVG `path`: polylines 2 px wide that lie left of
+/// the legend strip (which starts at x = 960).
+fn svg_line_colours(path: &Path) -> std::collections::BTreeSet<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2"))
+        .filter(|n| {
+            n.attribute("points")
+                .unwrap_or("")
+                .split_whitespace()
+                .all(|p| {
+                    p.split(',')
+                        .next()
+                        .and_then(|x| x.parse::<f64>().ok())
+                        .is_some_and(|x| x < 960.0)
+                })
+        })
+        .filter_map(|n| n.attribute("stroke").map(str::to_string))
+        .collect()
+}
+
 #[test]
-fn run_plots_are_written_as_pngs() {
+fn run_plots_are_written_as_pngs_and_svgs() {
     let (trace, phases) = upshift_trace();
     let dir = temp_dir("run");
     let written = write_run_plots(&trace, &phases, &dir).expect("plots");
@@ -127,8 +163,26 @@ fn run_plots_are_written_as_pngs() {
             "{name} not reported in {written:?}"
         );
         assert_png(&path);
+        let svg = path.with_extension("svg");
+        assert!(written.contains(&svg), "{svg:?} not reported");
+        assert!(svg_texts(&svg).iter().any(|t| t.contains("time, s")));
     }
-    assert_eq!(written.len(), expected.len());
+    assert_eq!(written.len(), 2 * expected.len());
+    // One data line per series, each in its own colour, and each named in the legend.
+    let speeds = dir.join("speeds.svg");
+    assert_eq!(svg_line_colours(&speeds).len(), 3);
+    let texts = svg_texts(&speeds);
+    for label in [
+        "engine",
+        "turbine",
+        "output shaft",
+        "torque phase",
+        "inertia phase",
+    ] {
+        assert!(texts.iter().any(|t| t == label), "{label} not in {texts:?}");
+    }
+    // Two panels of one series each.
+    assert_eq!(svg_line_colours(&dir.join("accel_jerk.svg")).len(), 2);
     eprintln!("plots written to {}", dir.display());
 }
 
@@ -182,7 +236,11 @@ fn degenerate_data_does_not_panic() {
     ];
     let written = write_run_plots(&trace, &phases, &dir).unwrap();
     for path in &written {
-        assert_png(path);
+        if path.extension().is_some_and(|e| e == "svg") {
+            svg_texts(path);
+        } else {
+            assert_png(path);
+        }
     }
     assert!(written.contains(&dir.join("output_torque.png")));
     assert!(written.contains(&dir.join("accel_jerk.png")));
@@ -200,7 +258,11 @@ fn degenerate_data_does_not_panic() {
         crowded.push_row(&row, "neutral");
     }
     let written = write_run_plots(&crowded, &[], &dir.join("crowded")).unwrap();
-    assert_eq!(written, vec![dir.join("crowded").join("member_speeds.png")]);
+    let crowded_png = dir.join("crowded").join("member_speeds.png");
+    assert_eq!(
+        written,
+        vec![crowded_png.clone(), crowded_png.with_extension("svg")]
+    );
     assert_png(&written[0]);
 
     // A single row: zero-width x and y ranges.
@@ -213,18 +275,8 @@ fn degenerate_data_does_not_panic() {
     let y = [1.0, f64::NAN, 3.0];
     let bad_x = [f64::NAN; 4];
     let series = [
-        Series {
-            label: "short".into(),
-            x: &x,
-            y: &y,
-            dots: false,
-        },
-        Series {
-            label: "no x".into(),
-            x: &bad_x,
-            y: &x,
-            dots: true,
-        },
+        Series::line("short", &x, &y),
+        Series::dots("no x", &bad_x, &x),
     ];
     line_chart(
         &dir.join("chart.png"),

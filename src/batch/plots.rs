@@ -3,7 +3,7 @@
 
 use super::results::{CaseResult, Status};
 use super::spec::SweepSpec;
-use crate::output::plots::{PlotError, Series, panel_chart};
+use crate::output::plots::{PlotError, Series, framed_chart, panel_chart};
 use std::path::{Path, PathBuf};
 
 /// The ids of the cases on the Pareto front of (clutch energy, jerk) over the shift: no other
@@ -31,7 +31,117 @@ pub fn pareto_front(rows: &[CaseResult]) -> Vec<usize> {
     front
 }
 
-/// Writes `pareto.png` and one `vs_<parameter>.png` per parameter into `dir`; returns the files.
+/// A parameter's column name as an axis name: the quantity in words and its unit after a
+/// comma, as the other plots write them (`tp_slope_Nm_per_s` → `torque-phase slope, N·m/s`;
+/// `bodies[vehicle].mass_kg` → `vehicle mass, kg`). A scene path keeps its last two meaningful
+/// steps (list indices, kind and variant names, `signal`, `pid` and `actuator` are left out; a
+/// `[name]` step reads as the name). A name without a known unit suffix keeps its words.
+pub fn readable_name(column: &str) -> String {
+    let steps: Vec<String> = column
+        .split('.')
+        .filter_map(|step| {
+            let (head, picked) = match step.split_once('[') {
+                Some((head, rest)) => (head, rest.trim_end_matches(']')),
+                None => (step, ""),
+            };
+            if !picked.is_empty() && !picked.chars().all(|c| c.is_ascii_digit()) {
+                return Some(picked.to_string());
+            }
+            let skip = [
+                "signal",
+                "pid",
+                "actuator",
+                "transmission",
+                "parts",
+                "channels",
+            ];
+            let variant = head.chars().next().is_some_and(|c| c.is_ascii_uppercase());
+            (!head.is_empty() && !variant && !skip.contains(&head)).then(|| head.to_string())
+        })
+        .collect();
+    let last = steps.last().cloned().unwrap_or_else(|| column.to_string());
+    // Unit suffixes of the scene's field names, longest first.
+    const UNITS: [(&str, &str); 24] = [
+        ("_Pa_s_per_Nm", "Pa·s/(N·m)"),
+        ("_Pa_per_Nm_s", "Pa/(N·m·s)"),
+        ("_Pa_per_Nm", "Pa/(N·m)"),
+        ("_Nm_per_s", "N·m/s"),
+        ("_Pa_per_s", "Pa/s"),
+        ("_kg_m2", "kg·m²"),
+        ("_kgm2", "kg·m²"),
+        ("_m_s2", "m/s²"),
+        ("_m_s3", "m/s³"),
+        ("_rad_s", "rad/s"),
+        ("_m_s", "m/s"),
+        ("_rpm", "rpm"),
+        ("_Nm", "N·m"),
+        ("_Pa", "Pa"),
+        ("_bar", "bar"),
+        ("_kg", "kg"),
+        ("_rad", "rad"),
+        ("_deg", "°"),
+        ("_kJ", "kJ"),
+        ("_J", "J"),
+        ("_W", "W"),
+        ("_N", "N"),
+        ("_ms", "ms"),
+        ("_s", "s"),
+    ];
+    let (quantity, unit) = UNITS
+        .iter()
+        .find_map(|(suffix, unit)| {
+            let q = last.strip_suffix(suffix)?;
+            (!q.is_empty()).then_some((q.to_string(), Some(*unit)))
+        })
+        .unwrap_or((last.clone(), None));
+    let words = |name: &str| -> String {
+        let name = name
+            .strip_prefix("tp_")
+            .map(|r| format!("torque-phase {r}"))
+            .or_else(|| {
+                name.strip_prefix("ip_")
+                    .map(|r| format!("inertia-phase {r}"))
+            })
+            .unwrap_or_else(|| name.to_string());
+        name.replace('_', " ")
+    };
+    let mut text = words(&quantity);
+    if steps.len() >= 2 {
+        text = format!("{} {text}", words(&steps[steps.len() - 2]));
+    }
+    match unit {
+        Some(u) => format!("{text}, {u}"),
+        None => text,
+    }
+}
+
+/// The part of the (energy, jerk) plane the Pareto plot shows: the extent of `front` (the points
+/// to scale to) plus a quarter of its span or a tenth of its largest value on each side,
+/// whichever is more, so that the front fills the axes and the cases far from it are left off
+/// and counted.
+fn front_box(front: &[(f64, f64)]) -> Option<((f64, f64), (f64, f64))> {
+    let range = |v: &mut dyn Iterator<Item = f64>| {
+        v.fold(None, |acc: Option<(f64, f64)>, x| match acc {
+            None => Some((x, x)),
+            Some((lo, hi)) => Some((lo.min(x), hi.max(x))),
+        })
+    };
+    let pad = |(lo, hi): (f64, f64)| {
+        let m = (0.25 * (hi - lo)).max(0.1 * lo.abs().max(hi.abs()));
+        (lo - m, hi + m)
+    };
+    let e = range(&mut front.iter().map(|p| p.0))?;
+    let j = range(&mut front.iter().map(|p| p.1))?;
+    Some((pad(e), pad(j)))
+}
+
+/// Writes `pareto.png` and one `vs_<parameter>.png` per parameter into `dir`, each with its SVG
+/// beside it; returns the files.
+///
+/// The Pareto plot is scaled to the front without its unstable end (see [`front_box`] and the
+/// cap below); with an objective in the spec,
+/// the winner of each load case (its lowest cost) is drawn as a large dot and named in the
+/// legend. The `vs_` plots name their parameter in words with its unit ([`readable_name`]).
 pub fn write_sweep_plots(
     spec: &SweepSpec,
     rows: &[CaseResult],
@@ -42,15 +152,30 @@ pub fn write_sweep_plots(
         return Ok(Vec::new());
     }
     let mut written = Vec::new();
-    let front = pareto_front(rows);
     let by_id = |id: usize| {
         rows.iter()
             .find(|r| r.id == id)
             .expect("front ids are rows")
     };
-    // Unstable candidates can have jerk integrals a hundred times the rest; scaled to them, the
-    // well-behaved cases would sit in a flat line at the bottom. Show up to five times the 10th
-    // percentile (or everything, if the spread is small) and say how many lie above.
+    let point = |r: &CaseResult| (r.figures.energy_shift_J / 1e3, r.figures.jerk_shift);
+    let front: Vec<(f64, f64)> = pareto_front(rows)
+        .into_iter()
+        .map(|id| point(by_id(id)))
+        .collect();
+    let winners: Vec<(usize, (f64, f64))> = spec
+        .objective
+        .as_ref()
+        .map(|objective| {
+            crate::batch::best_per_load_case(spec, objective, rows)
+                .iter()
+                .map(|b| (b.id, point(by_id(b.id))))
+                .collect()
+        })
+        .unwrap_or_default();
+    // Unstable candidates can have jerk integrals a hundred times the rest, and the cheapest of
+    // them sit on the front. Scaled to those, the useful end of the front would be a corner:
+    // scale to the front points up to five times the 10th percentile of the jerk (all of them
+    // if the spread is small), and to the winners.
     let mut sorted: Vec<f64> = ok
         .iter()
         .map(|r| r.figures.jerk_shift)
@@ -66,57 +191,82 @@ pub fn write_sweep_plots(
     } else {
         5.0 * q10
     };
-    let shown: Vec<&&CaseResult> = ok.iter().filter(|r| r.figures.jerk_shift <= cap).collect();
-    let above = ok.len() - shown.len();
-    let front: Vec<usize> = front
-        .into_iter()
-        .filter(|&id| by_id(id).figures.jerk_shift <= cap)
-        .collect();
-    let energy_kj: Vec<f64> = shown
-        .iter()
-        .map(|r| r.figures.energy_shift_J / 1e3)
-        .collect();
-    let jerk: Vec<f64> = shown.iter().map(|r| r.figures.jerk_shift).collect();
-    let front_e: Vec<f64> = front
-        .iter()
-        .map(|&id| by_id(id).figures.energy_shift_J / 1e3)
-        .collect();
-    let front_j: Vec<f64> = front
-        .iter()
-        .map(|&id| by_id(id).figures.jerk_shift)
-        .collect();
-    let path = dir.join("pareto.png");
+    let mut scaled_to: Vec<(f64, f64)> = front.iter().copied().filter(|p| p.1 <= cap).collect();
+    if scaled_to.is_empty() {
+        scaled_to = front.clone();
+    }
+    scaled_to.extend(winners.iter().map(|(_, p)| *p));
+    let frame = front_box(&scaled_to);
+    let inside = |&(e, j): &(f64, f64)| match frame {
+        Some(((e_lo, e_hi), (j_lo, j_hi))) => e >= e_lo && e <= e_hi && j >= j_lo && j <= j_hi,
+        None => e.is_finite() && j.is_finite(),
+    };
+    let shown: Vec<(f64, f64)> = ok.iter().map(|r| point(r)).filter(inside).collect();
+    let left_off = ok.len() - shown.len();
+    let (energy_kj, jerk): (Vec<f64>, Vec<f64>) = shown.iter().copied().unzip();
+    let front_shown: Vec<(f64, f64)> = front.iter().copied().filter(inside).collect();
+    let (front_e, front_j): (Vec<f64>, Vec<f64>) = front_shown.iter().copied().unzip();
+    let front_label = if front_shown.len() < front.len() {
+        format!(
+            "Pareto front ({} of {} cases)",
+            front_shown.len(),
+            front.len()
+        )
+    } else {
+        format!("Pareto front ({} cases)", front.len())
+    };
+    // One series for the winners: a single winner is named, several (one per load case) counted.
+    let winners_shown: Vec<&(usize, (f64, f64))> =
+        winners.iter().filter(|(_, p)| inside(p)).collect();
+    let (winner_e, winner_j): (Vec<f64>, Vec<f64>) = winners_shown.iter().map(|(_, p)| *p).unzip();
+    let winner_label = match winners_shown.as_slice() {
+        [(id, _)] => format!("winner: case {id}"),
+        many => format!("winners of {} load cases", many.len()),
+    };
+    let mut series = vec![
+        Series::dots(
+            if left_off > 0 {
+                format!("{} shown, {left_off} off axes", shown.len())
+            } else {
+                format!("{} cases", shown.len())
+            },
+            &energy_kj,
+            &jerk,
+        )
+        .with_colour(0),
+        Series::line(front_label, &front_e, &front_j).with_colour(1),
+    ];
+    if !winners_shown.is_empty() {
+        series.push(
+            Series::dots(winner_label, &winner_e, &winner_j)
+                .with_colour(2)
+                .with_radius(8),
+        );
+    }
     let title = format!(
         "{}: jerk against clutch energy, torque + inertia phase",
         spec.name
     );
-    panel_chart(
-        &path,
-        &title,
-        "clutch energy (eq. 4.2), kJ",
-        &[(
-            "jerk integral (eq. 4.1), m²/s⁵",
-            vec![
-                Series {
-                    label: if above > 0 {
-                        format!("{} cases ({above} above)", shown.len())
-                    } else {
-                        format!("{} cases", shown.len())
-                    },
-                    x: &energy_kj,
-                    y: &jerk,
-                    dots: true,
-                },
-                Series {
-                    label: format!("Pareto front ({} shown)", front.len()),
-                    x: &front_e,
-                    y: &front_j,
-                    dots: false,
-                },
-            ],
-        )],
-    )?;
-    written.push(path);
+    let files = match frame {
+        Some((x_range, y_range)) => framed_chart(
+            &dir.join("pareto.png"),
+            &title,
+            (
+                "clutch energy (eq. 4.2), kJ",
+                "jerk integral (eq. 4.1), m²/s⁵",
+            ),
+            &series,
+            x_range,
+            y_range,
+        )?,
+        None => panel_chart(
+            &dir.join("pareto.png"),
+            &title,
+            "clutch energy (eq. 4.2), kJ",
+            &[("jerk integral (eq. 4.1), m²/s⁵", series)],
+        )?,
+    };
+    written.extend(files);
 
     let single = spec.load_cases.is_empty() && spec.parameters.len() == 1;
     for (k, p) in spec.all_parameters().enumerate() {
@@ -135,37 +285,31 @@ pub fn write_sweep_plots(
         let j: Vec<f64> = pts.iter().map(|p| p.1).collect();
         let e: Vec<f64> = pts.iter().map(|p| p.2).collect();
         let column = p.column();
+        let name = readable_name(&column);
         let file: String = column
             .chars()
             .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
             .collect();
-        let path = dir.join(format!("vs_{file}.png"));
-        panel_chart(
-            &path,
-            &format!("Shift quality against {column}"),
-            &column,
+        let (jerk_series, energy_series) = if single {
+            (
+                Series::line("jerk, TP + IP", &x, &j),
+                Series::line("clutch energy, TP + IP", &x, &e),
+            )
+        } else {
+            (
+                Series::dots("jerk, TP + IP", &x, &j),
+                Series::dots("clutch energy, TP + IP", &x, &e),
+            )
+        };
+        written.extend(panel_chart(
+            &dir.join(format!("vs_{file}.png")),
+            &format!("Shift quality against {name}"),
+            &name,
             &[
-                (
-                    "jerk integral, m²/s⁵",
-                    vec![Series {
-                        label: "jerk, TP + IP".into(),
-                        x: &x,
-                        y: &j,
-                        dots: !single,
-                    }],
-                ),
-                (
-                    "clutch energy, kJ",
-                    vec![Series {
-                        label: "clutch energy, TP + IP".into(),
-                        x: &x,
-                        y: &e,
-                        dots: !single,
-                    }],
-                ),
+                ("jerk integral, m²/s⁵", vec![jerk_series]),
+                ("clutch energy, kJ", vec![energy_series]),
             ],
-        )?;
-        written.push(path);
+        )?);
     }
     Ok(written)
 }
@@ -187,6 +331,39 @@ mod tests {
                 ..Figures::missing()
             },
         }
+    }
+
+    #[test]
+    fn parameter_names_read_as_words_with_units() {
+        for (column, name) in [
+            ("tp_slope_Nm_per_s", "torque-phase slope, N·m/s"),
+            ("ip_ki_Pa_per_Nm_s", "inertia-phase ki, Pa/(N·m·s)"),
+            ("tp_kd_Pa_s_per_Nm", "torque-phase kd, Pa·s/(N·m)"),
+            ("mass_kg", "mass, kg"),
+            ("grade_rad", "grade, rad"),
+            ("throttle", "throttle"),
+            ("bodies[vehicle].mass_kg", "vehicle mass, kg"),
+            (
+                "transmission.shifts[0].actuator.torque_phase.slope_Nm_per_s",
+                "torque phase slope, N·m/s",
+            ),
+            ("channels[throttle].signal.Constant", "throttle"),
+            ("road.grade_rad", "road grade, rad"),
+        ] {
+            assert_eq!(readable_name(column), name, "{column}");
+        }
+    }
+
+    #[test]
+    fn the_pareto_frame_holds_the_front_with_room_around_it() {
+        let ((e_lo, e_hi), (j_lo, j_hi)) = front_box(&[(8.0, 10.0), (12.0, 2.0)]).unwrap();
+        // Energy: a tenth of 12 beats a quarter of the span 4; jerk: a quarter of the span 8.
+        assert!((e_lo - 6.8).abs() < 1e-12 && (e_hi - 13.2).abs() < 1e-12);
+        assert!((j_lo - 0.0).abs() < 1e-12 && (j_hi - 12.0).abs() < 1e-12);
+        // A single point gets a tenth of its value either side.
+        let ((e_lo, e_hi), _) = front_box(&[(9.0, 3.0)]).unwrap();
+        assert!((e_lo - 8.1).abs() < 1e-12 && (e_hi - 9.9).abs() < 1e-12);
+        assert_eq!(front_box(&[]), None);
     }
 
     #[test]

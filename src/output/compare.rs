@@ -197,16 +197,19 @@ fn cut(trace: &Trace, column: &str, (lo, hi): (f64, f64)) -> Option<(Vec<f64>, V
 }
 
 /// Writes `output_torque.png` (every run's output-shaft torque and the closed-loop runs'
-/// references, figs 4.4 and 4.7) and `jerk.png` (every run's jerk on one axis, figs 4.5, 4.6
-/// and 4.8) into `dir`.
+/// references, figs 4.4 and 4.7) and `jerk.png` (every run's acceleration and jerk, figs 4.5, 4.6
+/// and 4.8) into `dir`, each with its SVG beside it; returns the files. Run `i` has palette colour
+/// `i` in every figure, its reference the same colour dashed.
 pub fn write_plots(runs: &[Compared], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let Some(win) = window(runs) else {
         return Ok(Vec::new());
     };
-    let mut data: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-    for r in runs {
+    // (run index, label, time, values, dashed)
+    type Cut = (usize, String, Vec<f64>, Vec<f64>, bool);
+    let mut torque: Vec<Cut> = Vec::new();
+    for (i, r) in runs.iter().enumerate() {
         if let Some((x, y)) = cut(r.trace, "output_torque_Nm", win) {
-            data.push((r.label.clone(), x, y));
+            torque.push((i, r.label.clone(), x, y, false));
         }
         let reference = r
             .trace
@@ -217,47 +220,40 @@ pub fn write_plots(runs: &[Compared], dir: &Path) -> Result<Vec<PathBuf>, PlotEr
         if let Some(name) = reference
             && let Some((x, y)) = cut(r.trace, &name, win)
         {
-            data.push((format!("reference, {}", r.label), x, y));
+            torque.push((i, format!("reference, {}", r.label), x, y, true));
         }
     }
-    let mut written = Vec::new();
-    fn series(d: &[(String, Vec<f64>, Vec<f64>)]) -> Vec<Series<'_>> {
+    fn series(d: &[Cut]) -> Vec<Series<'_>> {
         d.iter()
-            .map(|(label, x, y)| Series {
-                label: label.clone(),
-                x,
-                y,
-                dots: false,
+            .map(|(i, label, x, y, dashed)| {
+                let s = Series::line(label.clone(), x, y).with_colour(*i);
+                if *dashed { s.with_dashes() } else { s }
             })
             .collect()
     }
-    let path = dir.join("output_torque.png");
-    panel_chart(
-        &path,
+    let column = |name: &str| -> Vec<Cut> {
+        runs.iter()
+            .enumerate()
+            .filter_map(|(i, r)| {
+                cut(r.trace, name, win).map(|(x, y)| (i, r.label.clone(), x, y, false))
+            })
+            .collect()
+    };
+    let mut written = panel_chart(
+        &dir.join("output_torque.png"),
         "Output-shaft torque and its references",
         "time, s",
-        &[("output-shaft torque, N·m", series(&data))],
+        &[("output-shaft torque, N·m", series(&torque))],
     )?;
-    written.push(path);
-
-    let jerk: Vec<(String, Vec<f64>, Vec<f64>)> = runs
-        .iter()
-        .filter_map(|r| cut(r.trace, "jerk_m_s3", win).map(|(x, y)| (r.label.clone(), x, y)))
-        .collect();
-    let accel: Vec<(String, Vec<f64>, Vec<f64>)> = runs
-        .iter()
-        .filter_map(|r| cut(r.trace, "accel_m_s2", win).map(|(x, y)| (r.label.clone(), x, y)))
-        .collect();
-    let path = dir.join("jerk.png");
-    panel_chart(
-        &path,
+    let (accel, jerk) = (column("accel_m_s2"), column("jerk_m_s3"));
+    written.extend(panel_chart(
+        &dir.join("jerk.png"),
         "Vehicle acceleration and jerk",
         "time, s",
         &[
             ("acceleration, m/s²", series(&accel)),
             ("jerk, m/s³", series(&jerk)),
         ],
-    )?;
-    written.push(path);
+    )?);
     Ok(written)
 }

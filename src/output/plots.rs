@@ -6,11 +6,13 @@
 
 use std::collections::HashMap;
 use std::fmt;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, register_font};
@@ -30,6 +32,9 @@ const HEIGHT: u32 = 700;
 const LEGEND_WIDTH: u32 = 240;
 /// Time shown either side of the shift in the zoomed plots, s.
 const SHIFT_MARGIN_S: f64 = 0.5;
+/// Most tick labels on an x axis and on a y axis.
+const X_TICKS: usize = 12;
+const Y_TICKS: usize = 8;
 /// Fraction of the data span added above and below the data on the y axis.
 const Y_MARGIN: f64 = 0.05;
 
@@ -92,6 +97,121 @@ pub struct Series<'a> {
     pub y: &'a [f64],
     /// Drawn as dots (a scatter of cases) instead of a line.
     pub dots: bool,
+    /// Index into the line palette (taken modulo its length), so that one run or one element
+    /// keeps its colour from figure to figure; `None`: the figure's next colour in order.
+    pub colour: Option<usize>,
+    /// Drawn dashed: a reference or a command beside the line of its actual value.
+    pub dashed: bool,
+    /// Radius of the dots of a scatter, px.
+    pub radius_px: u32,
+}
+
+impl<'a> Series<'a> {
+    /// A solid line in the figure's next colour.
+    pub fn line(label: impl Into<String>, x: &'a [f64], y: &'a [f64]) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            dots: false,
+            colour: None,
+            dashed: false,
+            radius_px: 3,
+        }
+    }
+
+    /// A scatter of dots in the figure's next colour.
+    pub fn dots(label: impl Into<String>, x: &'a [f64], y: &'a [f64]) -> Self {
+        Series {
+            dots: true,
+            ..Series::line(label, x, y)
+        }
+    }
+
+    /// The same series in palette colour `index`.
+    pub fn with_colour(mut self, index: usize) -> Self {
+        self.colour = Some(index);
+        self
+    }
+
+    /// The same scatter with dots of radius `px`.
+    pub fn with_radius(mut self, px: u32) -> Self {
+        self.radius_px = px;
+        self
+    }
+
+    /// The same series drawn dashed.
+    pub fn with_dashes(mut self) -> Self {
+        self.dashed = true;
+        self
+    }
+}
+
+/// The colour of palette entry `index` (modulo the palette's ten colours), as RGB.
+pub fn palette_colour(index: usize) -> (u8, u8, u8) {
+    let RGBColor(r, g, b) = LINE_COLOURS[index % LINE_COLOURS.len()];
+    (r, g, b)
+}
+
+/// A vertical line across every panel of a figure at one instant (a shift command, a network
+/// event), named in the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// When, s (on the figure's x axis).
+    pub time_s: f64,
+    /// Name in the legend.
+    pub label: String,
+    /// Line colour, RGB.
+    pub colour: (u8, u8, u8),
+    /// Drawn dashed.
+    pub dashed: bool,
+}
+
+/// A figure of stacked panels over one shared x axis, drawn by [`Figure::draw`] as a PNG and an
+/// SVG of the same content.
+#[derive(Debug, Clone, Default)]
+pub struct Figure<'a> {
+    /// Title above the panels.
+    pub title: String,
+    /// Name of the shared x axis, with its unit.
+    pub x_label: String,
+    /// The panels from top to bottom: each its y-axis name (with unit) and its series.
+    pub panels: Vec<(String, Vec<Series<'a>>)>,
+    /// Intervals shaded behind the lines of every panel and named in the legend.
+    pub shaded: Vec<PhaseInterval>,
+    /// Instants marked across every panel.
+    pub markers: Vec<Marker>,
+    /// Text written at the top of the first panel, centred on its x value (a gear's name over
+    /// the time spent in it).
+    pub notes: Vec<(f64, String)>,
+    /// The x range shown; `None`: the range of the finite data.
+    pub window: Option<(f64, f64)>,
+}
+
+impl Figure<'_> {
+    /// Draws the figure into the PNG file `png` and the SVG file beside it (the same name ending
+    /// in `.svg`), both written through the folder's temporary files; returns the two paths.
+    /// Writes nothing and returns no path when no series has a finite point in the window.
+    pub fn draw(&self, png: &Path) -> Result<Vec<PathBuf>, PlotError> {
+        let panels: Vec<Panel> = self
+            .panels
+            .iter()
+            .map(|(y_label, series)| Panel {
+                y_label,
+                series: series.clone(),
+                y_range: None,
+            })
+            .collect();
+        let spec = FigureSpec {
+            title: &self.title,
+            x_label: &self.x_label,
+            panels: &panels,
+            shaded: &self.shaded,
+            markers: &self.markers,
+            notes: &self.notes,
+        };
+        draw_figure(png, &spec, self.window)
+    }
 }
 
 /// Writes the standard plots of a run into `dir` (created if missing) and returns the paths written.
@@ -101,6 +221,8 @@ pub struct Series<'a> {
 /// - `engine_speed_rpm`, `turbine_speed_rpm`, `output_speed_rpm`: `speeds.png` (zoomed);
 /// - `accel_m_s2` and `jerk_m_s3`: `accel_jerk.png`, two stacked panels (zoomed);
 /// - every column ending in `_speed_rad_s`: `member_speeds.png` (whole run).
+///
+/// Every PNG has an SVG of the same figure beside it (`output_torque.svg`, ...).
 ///
 /// The zoom spans the phase intervals plus 0.5 s on each side. Intervals that start
 /// at the first sample or run to the last one are the steady gears before and after the shift, so
@@ -133,6 +255,7 @@ pub fn write_run_plots(
         let panels = [Panel {
             y_label: "output-shaft torque, N·m",
             series: lines,
+            y_range: None,
         }];
         for (file, title, window) in [
             (
@@ -146,10 +269,8 @@ pub fn write_run_plots(
                 full,
             ),
         ] {
-            let path = dir.join(file);
-            if draw_figure(&path, title, "time, s", &panels, phases, Some(window))? {
-                written.push(path);
-            }
+            let spec = FigureSpec::new(title, "time, s", &panels, phases);
+            written.extend(draw_figure(&dir.join(file), &spec, Some(window))?);
         }
     }
 
@@ -166,12 +287,12 @@ pub fn write_run_plots(
         let panels = [Panel {
             y_label: "speed, rpm",
             series: lines,
+            y_range: None,
         }];
         let path = dir.join("speeds.png");
         let title = "Engine, turbine and output-shaft speeds";
-        if draw_figure(&path, title, "time, s", &panels, phases, Some(zoom))? {
-            written.push(path);
-        }
+        let spec = FigureSpec::new(title, "time, s", &panels, phases);
+        written.extend(draw_figure(&path, &spec, Some(zoom))?);
     }
 
     if let (Some(accel), Some(jerk)) = (trace.column("accel_m_s2"), trace.column("jerk_m_s3")) {
@@ -179,17 +300,18 @@ pub fn write_run_plots(
             Panel {
                 y_label: "acceleration, m/s²",
                 series: vec![series("acceleration", accel)],
+                y_range: None,
             },
             Panel {
                 y_label: "jerk, m/s³",
                 series: vec![series("jerk", jerk)],
+                y_range: None,
             },
         ];
         let path = dir.join("accel_jerk.png");
         let title = "Vehicle acceleration and jerk";
-        if draw_figure(&path, title, "time, s", &panels, phases, Some(zoom))? {
-            written.push(path);
-        }
+        let spec = FigureSpec::new(title, "time, s", &panels, phases);
+        written.extend(draw_figure(&path, &spec, Some(zoom))?);
     }
 
     let members: Vec<Series<'_>> = trace
@@ -204,19 +326,20 @@ pub fn write_run_plots(
         let panels = [Panel {
             y_label: "angular speed, rad/s",
             series: members,
+            y_range: None,
         }];
         let path = dir.join("member_speeds.png");
         let title = "Angular speeds of the transmission members";
-        if draw_figure(&path, title, "time, s", &panels, phases, Some(full))? {
-            written.push(path);
-        }
+        let spec = FigureSpec::new(title, "time, s", &panels, phases);
+        written.extend(draw_figure(&path, &spec, Some(full))?);
     }
 
     Ok(written)
 }
 
-/// Draws one line chart into the PNG file `path`: several series over a shared x axis, with the
-/// intervals in `shaded` filled in light colours behind the lines and named in the legend.
+/// Draws one line chart into the PNG file `path` and its SVG beside it: several series over a
+/// shared x axis, with the intervals in `shaded` filled in light colours behind the lines and
+/// named in the legend; returns the two files.
 ///
 /// The x range covers the finite data of all series; the y range the finite data plus 5 % either
 /// side. Fails when no series holds a single finite point, since there is nothing to scale to.
@@ -227,59 +350,98 @@ pub fn line_chart(
     y_label: &str,
     series: &[Series],
     shaded: &[PhaseInterval],
-) -> Result<(), PlotError> {
-    let lines = series
-        .iter()
-        .map(|s| Series {
-            label: s.label.clone(),
-            x: s.x,
-            y: s.y,
-            dots: s.dots,
-        })
-        .collect();
+) -> Result<Vec<PathBuf>, PlotError> {
     let panels = [Panel {
         y_label,
-        series: lines,
+        series: series.to_vec(),
+        y_range: None,
     }];
-    if draw_figure(path, title, x_label, &panels, shaded, None)? {
-        Ok(())
-    } else {
-        Err(PlotError(format!(
-            "{}: no finite data points to plot",
-            path.display()
-        )))
+    let written = draw_figure(
+        path,
+        &FigureSpec::new(title, x_label, &panels, shaded),
+        None,
+    )?;
+    if written.is_empty() {
+        return Err(no_data(path));
     }
+    Ok(written)
 }
 
-/// Draws a figure of stacked panels sharing one x axis into the PNG file `path`; each panel is
-/// its y-axis name and its series. Fails when no series holds a finite point.
+/// Draws a figure of stacked panels sharing one x axis into the PNG file `path` and its SVG
+/// beside it; each panel is its y-axis name and its series. Returns the two files; fails when no
+/// series holds a finite point.
 pub fn panel_chart(
     path: &Path,
     title: &str,
     x_label: &str,
     panels: &[(&str, Vec<Series>)],
-) -> Result<(), PlotError> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let panels: Vec<Panel> = panels
         .iter()
         .map(|(y_label, series)| Panel {
             y_label,
             series: series.clone(),
+            y_range: None,
         })
         .collect();
-    if draw_figure(path, title, x_label, &panels, &[], None)? {
-        Ok(())
-    } else {
-        Err(PlotError(format!(
-            "{}: no finite data points to plot",
-            path.display()
-        )))
+    let written = draw_figure(path, &FigureSpec::new(title, x_label, &panels, &[]), None)?;
+    if written.is_empty() {
+        return Err(no_data(path));
     }
+    Ok(written)
+}
+
+/// Draws one chart over the fixed ranges `x_range` and `y_range` into the PNG file `path` and
+/// its SVG beside it (points outside are not drawn): a scatter framed on the part of the plane
+/// that matters. Returns the two files; fails when no series has a finite point in `x_range`.
+pub fn framed_chart(
+    path: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    series: &[Series],
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+) -> Result<Vec<PathBuf>, PlotError> {
+    let (y_lo, y_hi) = y_range;
+    let inside: Vec<Vec<(f64, f64)>> = series
+        .iter()
+        .map(|s| {
+            points(s)
+                .flatten()
+                .filter(|&(_, y)| y >= y_lo && y <= y_hi)
+                .collect()
+        })
+        .collect();
+    let columns: Vec<(Vec<f64>, Vec<f64>)> =
+        inside.iter().map(|p| p.iter().copied().unzip()).collect();
+    let clipped: Vec<Series> = series
+        .iter()
+        .zip(&columns)
+        .map(|(s, (x, y))| Series { x, y, ..s.clone() })
+        .collect();
+    let panels = [Panel {
+        y_label,
+        series: clipped,
+        y_range: Some(y_range),
+    }];
+    let spec = FigureSpec::new(title, x_label, &panels, &[]);
+    let written = draw_figure(path, &spec, Some(widen(x_range)))?;
+    if written.is_empty() {
+        return Err(no_data(path));
+    }
+    Ok(written)
+}
+
+fn no_data(path: &Path) -> PlotError {
+    PlotError(format!("{}: no finite data points to plot", path.display()))
 }
 
 /// One chart of a figure; figures with several panels stack them vertically over the same x range.
 struct Panel<'a> {
     y_label: &'a str,
     series: Vec<Series<'a>>,
+    /// Fixed y range; `None`: the finite data in the window plus a margin.
+    y_range: Option<(f64, f64)>,
 }
 
 /// Finite `(x, y)` pairs of a series, in order, with `None` where a non-finite value breaks the line.
@@ -346,30 +508,44 @@ fn shift_window(
 
 /// A [`Series`] over `x`; a plain function because a closure cannot name the borrowed lifetime.
 fn line<'a>(label: &str, x: &'a [f64], y: &'a [f64]) -> Series<'a> {
-    Series {
-        label: label.to_string(),
-        x,
-        y,
-        dots: false,
-    }
+    Series::line(label, x, y)
 }
 
-/// Decimals a tick label needs when at most `ticks` labels share `span`: enough to tell neighbours
-/// apart, none for the integer steps of rpm or N·m axes.
-///
-/// Plotters spaces ticks by 1, 2 or 5 times a power of ten, at least `span / ticks` apart. The
-/// smallest such step at or above `span / ticks` is therefore never coarser than the one plotters
-/// picks, so its decimals are always enough.
-fn decimals(span: f64, ticks: u32) -> usize {
-    let raw = span / f64::from(ticks);
-    let power = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * power)
-        .find(|&s| s >= raw * (1.0 - 1e-9));
-    let step = step.unwrap_or(raw);
-    // The small offset keeps 0.1 (log10 = -0.99999...) from asking for two decimals.
-    (-(step.log10() + 1e-9).floor()).clamp(0.0, 6.0) as usize
+/// The tick values plotters draws on an axis over `lo..hi` with at most `ticks` labels: the same
+/// call its mesh makes, so the labels below are computed for exactly these values.
+fn tick_values(lo: f64, hi: f64, ticks: usize) -> Vec<f64> {
+    RangedCoordf64::from(lo..hi).key_points(ticks)
+}
+
+/// Decimals the labels of the tick values `ticks` need: the fewest (at most 6) at which every
+/// label reads back as its tick to within a millionth of the smallest gap between ticks, so that
+/// neighbours are told apart and none is rounded to a wrong value (0.5 never prints as "0" or "1").
+/// Integer steps (rpm, N·m) get none.
+fn decimals_for(ticks: &[f64]) -> usize {
+    let gap = ticks
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .filter(|g| *g > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = if gap.is_finite() { 1e-6 * gap } else { 0.0 };
+    (0..=6)
+        .find(|&d| {
+            ticks.iter().all(|&v| {
+                let text = format!("{v:.d$}");
+                text.parse::<f64>()
+                    .is_ok_and(|back| (back - v).abs() <= tolerance.max(1e-12 * v.abs()))
+            })
+        })
+        .unwrap_or(6)
+}
+
+/// The label text of every tick plotters draws over `lo..hi` with at most `ticks` labels, in
+/// order: each value with the decimals of [`decimals_for`].
+#[cfg(test)]
+fn tick_labels(lo: f64, hi: f64, ticks: usize) -> Vec<String> {
+    let values = tick_values(lo, hi, ticks);
+    let d = decimals_for(&values);
+    values.iter().map(|&v| format_tick(v, d)).collect()
 }
 
 /// A tick value with `decimals` decimals, without the "-0" that rounding a tiny negative gives.
@@ -411,18 +587,58 @@ fn phase_colours(phases: &[PhaseInterval]) -> Vec<(&str, RGBColor)> {
     colours
 }
 
-/// Draws a figure of stacked panels into `path`. `window` fixes the x range (else it follows the
-/// data). Returns `Ok(false)` without touching the file when no panel has a finite point in range.
+/// What a figure shows, borrowed from the caller ([`Figure`] owns the same).
+struct FigureSpec<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    panels: &'a [Panel<'a>],
+    shaded: &'a [PhaseInterval],
+    markers: &'a [Marker],
+    notes: &'a [(f64, String)],
+}
+
+impl<'a> FigureSpec<'a> {
+    /// A figure without markers or notes.
+    fn new(
+        title: &'a str,
+        x_label: &'a str,
+        panels: &'a [Panel<'a>],
+        shaded: &'a [PhaseInterval],
+    ) -> Self {
+        FigureSpec {
+            title,
+            x_label,
+            panels,
+            shaded,
+            markers: &[],
+            notes: &[],
+        }
+    }
+}
+
+/// How text is put down: the bitmap lays glyphs out one by one with the font's bearings (see
+/// [`FontMetrics`]); an SVG gets each string whole and leaves the layout to its viewer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TextLayout {
+    Glyphs,
+    Whole,
+}
+
+/// The SVG file beside the PNG file `png`.
+pub fn svg_path(png: &Path) -> PathBuf {
+    png.with_extension("svg")
+}
+
+/// Draws a figure of stacked panels into the PNG file `path` and the SVG beside it. `window`
+/// fixes the x range (else it follows the data). Returns the files written: none, without
+/// touching either file, when no panel has a finite point in range.
 fn draw_figure(
     path: &Path,
-    title: &str,
-    x_label: &str,
-    panels: &[Panel],
-    shaded: &[PhaseInterval],
+    spec: &FigureSpec,
     window: Option<(f64, f64)>,
-) -> Result<bool, PlotError> {
+) -> Result<Vec<PathBuf>, PlotError> {
     let all_points = || {
-        panels
+        spec.panels
             .iter()
             .flat_map(|p| &p.series)
             .flat_map(points)
@@ -432,28 +648,31 @@ fn draw_figure(
         Some(w) => w,
         None => match finite_range(all_points().map(|(x, _)| x)) {
             Some(range) => widen(range),
-            None => return Ok(false),
+            None => return Ok(Vec::new()),
         },
     };
     let in_window = |x: f64| x >= x_lo && x <= x_hi;
     if !all_points().any(|(x, _)| in_window(x)) {
-        return Ok(false);
+        return Ok(Vec::new());
     }
     ensure_font()?;
-    // Drawn in memory and written through the folder's temporary files: plotters' own writer
-    // would open `path` as it is, through a link planted there.
+    // Both are drawn in memory and written through the folder's temporary files: plotters' own
+    // writers would open `path` as it is, through a link planted there.
     let mut pixels = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
-    draw_panels(
-        &mut pixels,
-        path,
-        title,
-        x_label,
-        panels,
-        shaded,
-        (x_lo, x_hi),
-    )?;
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, (WIDTH, HEIGHT)).into_drawing_area();
+        draw_panels(&root, path, spec, (x_lo, x_hi), TextLayout::Glyphs)?;
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+        draw_panels(&root, path, spec, (x_lo, x_hi), TextLayout::Whole)?;
+    }
     write_png(path, &pixels).map_err(|e| fail(path, e))?;
-    Ok(true)
+    let svg_file = svg_path(path);
+    super::files::write_atomically(&svg_file, |w| w.write_all(svg.as_bytes()))
+        .map_err(|e| fail(&svg_file, e))?;
+    Ok(vec![path.to_path_buf(), svg_file])
 }
 
 /// Encodes RGB `pixels` of `WIDTH` × `HEIGHT` as the PNG file `path`.
@@ -466,36 +685,76 @@ fn write_png(path: &Path, pixels: &[u8]) -> std::io::Result<()> {
     })
 }
 
-/// Draws the figure of [`draw_figure`] over the x range `(x_lo, x_hi)` into `pixels`; `path`
-/// names the file in errors.
-fn draw_panels(
-    pixels: &mut [u8],
+/// At most this many points per pixel column of a line are drawn: the first, the lowest, the
+/// highest and the last, which keeps the line's envelope and its ends while a 30 s trace at 1 ms
+/// no longer puts 30 000 points per line into an SVG.
+fn thin(run: &[(f64, f64)], (x_lo, x_hi): (f64, f64), columns: u32) -> Vec<(f64, f64)> {
+    if run.len() <= 4 * columns as usize {
+        return run.to_vec();
+    }
+    let per_column = f64::from(columns) / (x_hi - x_lo);
+    let column_of = |x: f64| ((x - x_lo) * per_column).floor() as i64;
+    let mut out = Vec::with_capacity(4 * columns as usize + 2);
+    let mut start = 0;
+    while start < run.len() {
+        let column = column_of(run[start].0);
+        let mut end = start + 1;
+        while end < run.len() && column_of(run[end].0) == column {
+            end += 1;
+        }
+        let bucket = &run[start..end];
+        let (mut lo, mut hi) = (0, 0);
+        for (i, p) in bucket.iter().enumerate() {
+            if p.1 < bucket[lo].1 {
+                lo = i;
+            }
+            if p.1 > bucket[hi].1 {
+                hi = i;
+            }
+        }
+        let mut keep = [0, lo.min(hi), lo.max(hi), bucket.len() - 1];
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for k in keep {
+            if k != last {
+                out.push(bucket[k]);
+                last = k;
+            }
+        }
+        start = end;
+    }
+    out
+}
+
+/// Draws the figure `spec` over the x range `(x_lo, x_hi)` onto `root`; `path` names the file
+/// in errors.
+fn draw_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
     path: &Path,
-    title: &str,
-    x_label: &str,
-    panels: &[Panel],
-    shaded: &[PhaseInterval],
+    spec: &FigureSpec,
     (x_lo, x_hi): (f64, f64),
+    layout: TextLayout,
 ) -> Result<(), PlotError> {
+    let panels = spec.panels;
     let in_window = |x: f64| x >= x_lo && x <= x_hi;
-    let root = BitMapBackend::with_buffer(pixels, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(path, e))?;
     // The title is laid out by `draw_label` (see `FontMetrics` for why not `titled`).
     draw_label(
-        &root,
-        title,
+        root,
+        spec.title,
         ((WIDTH / 2) as i32, 24),
         TITLE_SIZE,
         HPos::Center,
         false,
         &BLACK,
+        layout,
     )
     .map_err(|e| fail(path, e))?;
     let body = root.margin(48, 0, 0, 0);
     let (plot_area, legend_area) = body.split_horizontally(WIDTH - LEGEND_WIDTH);
-    let panel_areas = plot_area.split_evenly((panels.len(), 1));
+    let panel_areas = plot_area.split_evenly((panels.len().max(1), 1));
 
-    let colours = phase_colours(shaded);
+    let colours = phase_colours(spec.shaded);
     let colour_of = |name: &str| {
         colours
             .iter()
@@ -504,13 +763,19 @@ fn draw_panels(
     };
     // Only intervals that overlap the window, clipped to it: a rectangle reaching past the axes
     // would be drawn over the tick labels.
-    let visible: Vec<(&PhaseInterval, f64, f64)> = shaded
+    let visible: Vec<(&PhaseInterval, f64, f64)> = spec
+        .shaded
         .iter()
         .filter(|p| p.start_s.is_finite() && p.end_s.is_finite())
         .filter_map(|p| {
             let (s, e) = (p.start_s.max(x_lo), p.end_s.min(x_hi));
             (s < e).then_some((p, s, e))
         })
+        .collect();
+    let markers: Vec<&Marker> = spec
+        .markers
+        .iter()
+        .filter(|m| m.time_s.is_finite() && in_window(m.time_s))
         .collect();
 
     let mut legend: Vec<LegendEntry> = Vec::new();
@@ -537,7 +802,20 @@ fn draw_panels(
         let has_data = y_range.is_some();
         let y_range = y_range.map_or((-1.0, 1.0), widen);
         let margin = Y_MARGIN * (y_range.1 - y_range.0);
-        let (y_lo, y_hi) = (y_range.0 - margin, y_range.1 + margin);
+        let (y_range, margin) = match panel.y_range {
+            Some(fixed) => (widen(fixed), 0.0),
+            None => (y_range, margin),
+        };
+        // The first panel keeps a strip at its top free for the notes.
+        let top_room = if i == 0 && !spec.notes.is_empty() {
+            0.12
+        } else {
+            0.0
+        };
+        let (y_lo, y_hi) = (
+            y_range.0 - margin,
+            y_range.1 + margin + top_room * (y_range.1 - y_range.0),
+        );
 
         let mut chart = ChartBuilder::on(area)
             .margin_top(10)
@@ -556,17 +834,22 @@ fn draw_panels(
             }))
             .map_err(|e| fail(path, e))?;
         // Plotters prints every f64 tick with a decimal point ("900.0"); give the labels just the
-        // decimals the tick spacing needs instead.
-        let (x_decimals, y_decimals) = (decimals(x_hi - x_lo, 12), decimals(y_hi - y_lo, 8));
+        // decimals their ticks need instead.
+        let x_decimals = decimals_for(&tick_values(x_lo, x_hi, X_TICKS));
+        let y_decimals = decimals_for(&tick_values(y_lo, y_hi, Y_TICKS));
         let x_format = |v: &f64| format_tick(*v, x_decimals);
         let y_format = |v: &f64| format_tick(*v, y_decimals);
+        let centring = match layout {
+            TextLayout::Glyphs => tick_label_centring(TICK_LABEL_SIZE),
+            TextLayout::Whole => 0,
+        };
         chart
             .configure_mesh()
-            .x_labels(12)
-            .y_labels(8)
+            .x_labels(X_TICKS)
+            .y_labels(Y_TICKS)
             .x_label_formatter(&x_format)
             .y_label_formatter(&y_format)
-            .y_label_offset(tick_label_centring(TICK_LABEL_SIZE))
+            .y_label_offset(centring)
             .label_style((FONT, TICK_LABEL_SIZE).into_font().color(&BLACK))
             .bold_line_style(RGBColor(215, 215, 215))
             // The fine grid between the major lines reads as hatching over the phase shading.
@@ -580,25 +863,27 @@ fn draw_panels(
         let (area_x, _) = area.get_base_pixel();
         let y_name_at = (area_x + 22, (py.start + py.end) / 2);
         draw_label(
-            &root,
+            root,
             panel.y_label,
             y_name_at,
             AXIS_DESC_SIZE,
             HPos::Center,
             true,
             &BLACK,
+            layout,
         )
         .map_err(|e| fail(path, e))?;
         if bottom {
             let x_name_at = ((px.start + px.end) / 2, py.end + 42);
             draw_label(
-                &root,
-                x_label,
+                root,
+                spec.x_label,
                 x_name_at,
                 AXIS_DESC_SIZE,
                 HPos::Center,
                 false,
                 &BLACK,
+                layout,
             )
             .map_err(|e| fail(path, e))?;
         }
@@ -606,24 +891,61 @@ fn draw_panels(
             let centre = ((px.start + px.end) / 2, (py.start + py.end) / 2);
             let grey = RGBColor(120, 120, 120);
             draw_label(
-                &root,
+                root,
                 "no finite data",
                 centre,
                 AXIS_DESC_SIZE,
                 HPos::Center,
                 false,
                 &grey,
+                layout,
             )
             .map_err(|e| fail(path, e))?;
         }
 
+        // Markers under the data, over the shading.
+        for m in &markers {
+            let (r, g, b) = m.colour;
+            let style = RGBColor(r, g, b).stroke_width(1);
+            let ends = [(m.time_s, y_lo), (m.time_s, y_hi)];
+            if m.dashed {
+                chart
+                    .draw_series(std::iter::once(DashedPathElement::new(ends, 6, 4, style)))
+                    .map_err(|e| fail(path, e))?;
+            } else {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(ends, style)))
+                    .map_err(|e| fail(path, e))?;
+            }
+        }
+        if i == 0 {
+            let width = (px.end - px.start).max(1) as f64;
+            for (x, text) in spec.notes.iter().filter(|(x, _)| in_window(*x)) {
+                let at_x = px.start + ((x - x_lo) / (x_hi - x_lo) * width).round() as i32;
+                draw_label(
+                    root,
+                    text,
+                    (at_x, py.start + 14),
+                    LEGEND_TEXT_SIZE,
+                    HPos::Center,
+                    false,
+                    &BLACK,
+                    layout,
+                )
+                .map_err(|e| fail(path, e))?;
+            }
+        }
+
+        let columns = (px.end - px.start).max(1) as u32;
         for s in &panel.series {
-            let colour = LINE_COLOURS[line_index % LINE_COLOURS.len()];
+            let colour = LINE_COLOURS[s.colour.unwrap_or(line_index) % LINE_COLOURS.len()];
             line_index += 1;
             if s.dots {
                 let dots = points(s).flatten().filter(|&(x, _)| in_window(x));
                 chart
-                    .draw_series(dots.map(|p| Circle::new(p, 3, colour.mix(0.6).filled())))
+                    .draw_series(
+                        dots.map(|p| Circle::new(p, s.radius_px, colour.mix(0.6).filled())),
+                    )
                     .map_err(|e| fail(path, e))?;
                 if in_legend {
                     legend.push(LegendEntry::Dots(s.label.clone(), colour));
@@ -633,15 +955,21 @@ fn draw_panels(
             // Non-finite points and points outside the window split the line into runs, each
             // drawn on its own, so no segment bridges a gap.
             let mut run: Vec<(f64, f64)> = Vec::new();
+            let style = LineLook {
+                colour,
+                dashed: s.dashed,
+                window: (x_lo, x_hi),
+                columns,
+            };
             for point in points(s) {
                 match point {
                     Some((x, y)) if in_window(x) => run.push((x, y)),
-                    _ => draw_run(&mut chart, &mut run, colour).map_err(|e| fail(path, e))?,
+                    _ => draw_run(&mut chart, &mut run, style).map_err(|e| fail(path, e))?,
                 }
             }
-            draw_run(&mut chart, &mut run, colour).map_err(|e| fail(path, e))?;
+            draw_run(&mut chart, &mut run, style).map_err(|e| fail(path, e))?;
             if in_legend {
-                legend.push(LegendEntry::Line(s.label.clone(), colour));
+                legend.push(LegendEntry::Line(s.label.clone(), colour, s.dashed));
             }
         }
     }
@@ -651,7 +979,15 @@ fn draw_panels(
             legend.push(LegendEntry::Shade(name.replace('_', " "), *colour));
         }
     }
-    draw_legend(&legend_area, &legend).map_err(|e| fail(path, e))?;
+    for m in &markers {
+        let (r, g, b) = m.colour;
+        legend.push(LegendEntry::Marker(
+            m.label.clone(),
+            RGBColor(r, g, b),
+            m.dashed,
+        ));
+    }
+    draw_legend(&legend_area, &legend, layout).map_err(|e| fail(path, e))?;
     root.present().map_err(|e| fail(path, e))?;
     Ok(())
 }
@@ -659,12 +995,22 @@ fn draw_panels(
 /// The chart type of every panel: f64 on both axes.
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// How a line is drawn: its colour and dashes, and the window and pixel columns it is thinned to.
+#[derive(Clone, Copy)]
+struct LineLook {
+    colour: RGBColor,
+    dashed: bool,
+    window: (f64, f64),
+    columns: u32,
+}
+
 /// Draws one unbroken run of points and empties it.
 fn draw_run<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     run: &mut Vec<(f64, f64)>,
-    colour: RGBColor,
+    look: LineLook,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let colour = look.colour;
     match run.len() {
         0 => {}
         // A lone sample between gaps makes no line; a dot keeps it visible.
@@ -672,25 +1018,39 @@ fn draw_run<DB: DrawingBackend>(
             chart.draw_series(run.drain(..).map(|p| Circle::new(p, 3, colour.filled())))?;
         }
         _ => {
-            chart.draw_series(LineSeries::new(run.drain(..), colour.stroke_width(2)))?;
+            let points = thin(run, look.window, look.columns);
+            run.clear();
+            if look.dashed {
+                chart.draw_series(std::iter::once(DashedPathElement::new(
+                    points,
+                    8,
+                    5,
+                    colour.stroke_width(2),
+                )))?;
+            } else {
+                chart.draw_series(LineSeries::new(points, colour.stroke_width(2)))?;
+            }
         }
     }
     Ok(())
 }
 
-/// One row of the legend: a data line or a shaded phase.
+/// One row of the legend: a data line (dashed or not), a scatter, a shaded phase or a marker.
 enum LegendEntry {
-    Line(String, RGBColor),
+    Line(String, RGBColor, bool),
     Dots(String, RGBColor),
     Shade(String, RGBColor),
+    Marker(String, RGBColor, bool),
 }
 
 /// Draws the legend in its own strip: line samples for the series, filled swatches for the
-/// phases. Labels too wide for the strip are shortened with an ellipsis, and rows that do not fit
-/// vertically are summarised as "+N more", so the legend never runs off the image.
+/// phases, short vertical strokes for the markers. Labels too wide for the strip are shortened
+/// with an ellipsis, and rows that do not fit vertically are summarised as "+N more", so the
+/// legend never runs off the image.
 fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
+    layout: TextLayout,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (width, height) = area.dim_in_pixel();
     let (x0, sample_w, text_x) = (8, 30, 48);
@@ -704,21 +1064,31 @@ fn draw_legend<DB: DrawingBackend>(
     };
 
     let mut y = top;
-    let mut previous_was_line = true;
+    let mut previous_group = 0;
     for entry in &entries[..shown] {
-        let (label, is_line) = match entry {
-            LegendEntry::Line(label, _) | LegendEntry::Dots(label, _) => (label, true),
-            LegendEntry::Shade(label, _) => (label, false),
+        let (label, group) = match entry {
+            LegendEntry::Line(label, ..) | LegendEntry::Dots(label, _) => (label, 0),
+            LegendEntry::Shade(label, _) => (label, 1),
+            LegendEntry::Marker(label, ..) => (label, 2),
         };
-        // A little air between the series block and the phase block.
-        if previous_was_line && !is_line && y > top {
+        // A little air between the series, the phases and the markers.
+        if group != previous_group && y > top {
             y += LEGEND_ROW_PX / 3;
         }
-        previous_was_line = is_line;
+        previous_group = group;
         match entry {
-            LegendEntry::Line(_, colour) => {
+            LegendEntry::Line(_, colour, dashed) => {
                 let sample = vec![(x0, y), (x0 + sample_w, y)];
-                area.draw(&PathElement::new(sample, colour.stroke_width(3)))?;
+                if *dashed {
+                    area.draw(&DashedPathElement::new(
+                        sample,
+                        8,
+                        5,
+                        colour.stroke_width(3),
+                    ))?;
+                } else {
+                    area.draw(&PathElement::new(sample, colour.stroke_width(3)))?;
+                }
             }
             LegendEntry::Dots(_, colour) => {
                 for dx in [6, 15, 24] {
@@ -733,6 +1103,20 @@ fn draw_legend<DB: DrawingBackend>(
                     RGBColor(160, 160, 160).stroke_width(1),
                 ))?;
             }
+            LegendEntry::Marker(_, colour, dashed) => {
+                let mid = x0 + sample_w / 2;
+                let sample = vec![(mid, y - 9), (mid, y + 9)];
+                if *dashed {
+                    area.draw(&DashedPathElement::new(
+                        sample,
+                        4,
+                        3,
+                        colour.stroke_width(2),
+                    ))?;
+                } else {
+                    area.draw(&PathElement::new(sample, colour.stroke_width(2)))?;
+                }
+            }
         }
         let text = fit_text(label, LEGEND_TEXT_SIZE, max_text_w);
         draw_label(
@@ -743,6 +1127,7 @@ fn draw_legend<DB: DrawingBackend>(
             HPos::Left,
             false,
             &BLACK,
+            layout,
         )?;
         y += LEGEND_ROW_PX;
     }
@@ -756,6 +1141,7 @@ fn draw_legend<DB: DrawingBackend>(
             HPos::Left,
             false,
             &BLACK,
+            layout,
         )?;
     }
     Ok(())
@@ -936,7 +1322,9 @@ fn tick_label_centring(size: u32) -> i32 {
 }
 
 /// Draws `text` with its capitals centred vertically on `at` (horizontally for `vertical` text,
-/// which reads bottom to top) and anchored at `at` by `h` along the text.
+/// which reads bottom to top) and anchored at `at` by `h` along the text; with
+/// [`TextLayout::Whole`] as one string centred by the backend.
+#[allow(clippy::too_many_arguments)]
 fn draw_label<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     text: &str,
@@ -945,12 +1333,14 @@ fn draw_label<DB: DrawingBackend>(
     h: HPos,
     vertical: bool,
     colour: &RGBColor,
+    layout: TextLayout,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let mut style = TextStyle::from((FONT, size).into_font()).color(colour);
     if vertical {
         style = style.transform(FontTransform::Rotate270);
     }
-    let Some(m) = metrics() else {
+    let metrics = metrics().filter(|_| layout == TextLayout::Glyphs);
+    let Some(m) = metrics else {
         return area.draw_text(text, &style.pos(Pos::new(h, VPos::Center)), at);
     };
     let size_f = f64::from(size);
@@ -995,13 +1385,54 @@ mod tests {
         }
     }
 
+    /// Every label of an axis reads back as its tick (to a millionth of the tick gap) and no two
+    /// labels are the same.
+    fn assert_labels_exact(lo: f64, hi: f64, ticks: usize) {
+        let values = tick_values(lo, hi, ticks);
+        let labels = tick_labels(lo, hi, ticks);
+        assert_eq!(values.len(), labels.len());
+        assert!(values.len() >= 2, "{lo}..{hi}: {values:?}");
+        let gap = (values[1] - values[0]).abs();
+        for (v, l) in values.iter().zip(&labels) {
+            let back: f64 = l.parse().unwrap();
+            assert!(
+                (back - v).abs() <= 1e-6 * gap,
+                "{lo}..{hi}: {v} labelled {l}"
+            );
+        }
+        let mut unique = labels.clone();
+        unique.dedup();
+        assert_eq!(unique, labels, "{lo}..{hi}: repeated labels");
+    }
+
     #[test]
-    fn tick_decimals_follow_the_step() {
-        assert_eq!(decimals(500.0, 8), 0);
-        assert_eq!(decimals(1.0, 12), 1);
-        assert_eq!(decimals(1.8, 12), 1);
-        assert_eq!(decimals(0.06, 8), 2);
+    fn tick_labels_are_distinct_and_correctly_rounded() {
+        // The README example's acceleration axis: ticks every 0.5 that used to print
+        // "4, 3, 2, 2, 2, 1, 0, 0" (decimals guessed from span / ticks, which rounded the step up
+        // to 1 where plotters chose 0.5).
+        let labels = tick_labels(0.1, 4.15, Y_TICKS);
+        assert_eq!(
+            labels,
+            ["0.5", "1.0", "1.5", "2.0", "2.5", "3.0", "3.5", "4.0"],
+            "{labels:?}"
+        );
+        // Integer steps get no decimals, fine steps just the ones they need.
+        assert_eq!(tick_labels(0.0, 3500.0, Y_TICKS)[1], "500");
+        assert_eq!(tick_labels(2.0, 3.0, X_TICKS)[..3], ["2.0", "2.1", "2.2"]);
+        assert_eq!(tick_labels(0.0, 0.06, Y_TICKS)[1], "0.01");
+        assert_eq!(
+            tick_labels(-0.013, 0.012, Y_TICKS)[..2],
+            ["-0.010", "-0.005"]
+        );
         assert_eq!(format_tick(-0.0001, 2), "0.00");
+        // A spread of spans and offsets, both axes' tick counts.
+        for i in 0..400 {
+            let span = 10f64.powf(f64::from(i % 40) / 8.0 - 2.5);
+            let lo = (f64::from(i) * 0.37).sin() * 3.0 * span;
+            for ticks in [X_TICKS, Y_TICKS] {
+                assert_labels_exact(lo, lo + span, ticks);
+            }
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 use super::{App, Plugin};
 use crate::control::UpshiftControlSpec;
 use crate::output::report::{RunPlots, core_sections};
+use crate::output::shift_plots::ShiftPlots;
 use crate::plant::converter::TorqueConverterSpec;
 use crate::plant::dynamics::FirstOrderLagSpec;
 use crate::plant::engine::EngineSpec;
@@ -15,7 +16,7 @@ use crate::shift::actuator::{OpenLoop, Profiles};
 
 /// The core: engine, converter, clutches, brakes, one-way clutches, shafts, tyre, road load,
 /// sources and loads; the open-loop and torque-sensor shift strategies; the first-order lag;
-/// the summary's sections and the run's plots.
+/// the summary's sections, the run's plots and the per-shift figures.
 pub struct CorePlugin;
 
 impl Plugin for CorePlugin {
@@ -37,7 +38,7 @@ impl Plugin for CorePlugin {
         for section in core_sections() {
             app.add_summary_section(section);
         }
-        app.add_plot(RunPlots);
+        app.add_plot(RunPlots).add_plot(ShiftPlots);
     }
 
     fn name(&self) -> &'static str {

@@ -9,6 +9,7 @@ pub mod files;
 pub mod plots;
 pub mod report;
 pub mod run_folder;
+pub mod shift_plots;
 pub mod summary;
 pub mod trace_sink;
 

@@ -66,6 +66,12 @@ pub struct RunResult {
     pub friction_names: Vec<String>,
     /// Simulated end time, s.
     pub end_time_s: f64,
+    /// The plant's network at the end (members, couplings, force and friction elements with their
+    /// laws), for outputs that evaluate a law on the trace, such as a clutch's static capacity.
+    pub network: crate::network::Network,
+    /// The plant's input channels' names by channel id (each is also the trace column of the
+    /// channel's value), so that a friction law's channel can be found in the trace.
+    pub channel_names: Vec<String>,
     /// Online shift-quality meter (jerk per phase without a trace).
     pub quality: crate::metrics::QualityMeter,
     /// The world at the end, with every plugin's components and resources (for their summary
@@ -299,21 +305,21 @@ impl Simulation {
                 let limits = self.world.get_resource::<super::checks::RunLimits>();
                 limits.and_then(|l| l.verdict(end, &energy))
             });
+        let stats = plant.stats();
+        let channel_names = plant.channels().iter().map(|c| c.name.clone()).collect();
+        let network = plant.into_network();
         RunResult {
             trace,
             trace_streamed,
             events: status.events,
             shift,
             energy,
-            stats: plant.stats(),
+            stats,
             error,
-            friction_names: plant
-                .network()
-                .frictions()
-                .iter()
-                .map(|f| f.name.clone())
-                .collect(),
+            friction_names: network.frictions().iter().map(|f| f.name.clone()).collect(),
             end_time_s: end,
+            network,
+            channel_names,
             quality: self
                 .world
                 .remove_resource::<crate::metrics::QualityMeter>()

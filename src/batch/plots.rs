@@ -60,40 +60,10 @@ pub fn readable_name(column: &str) -> String {
         })
         .collect();
     let last = steps.last().cloned().unwrap_or_else(|| column.to_string());
-    // Unit suffixes of the scene's field names, longest first.
-    const UNITS: [(&str, &str); 24] = [
-        ("_Pa_s_per_Nm", "Pa·s/(N·m)"),
-        ("_Pa_per_Nm_s", "Pa/(N·m·s)"),
-        ("_Pa_per_Nm", "Pa/(N·m)"),
-        ("_Nm_per_s", "N·m/s"),
-        ("_Pa_per_s", "Pa/s"),
-        ("_kg_m2", "kg·m²"),
-        ("_kgm2", "kg·m²"),
-        ("_m_s2", "m/s²"),
-        ("_m_s3", "m/s³"),
-        ("_rad_s", "rad/s"),
-        ("_m_s", "m/s"),
-        ("_rpm", "rpm"),
-        ("_Nm", "N·m"),
-        ("_Pa", "Pa"),
-        ("_bar", "bar"),
-        ("_kg", "kg"),
-        ("_rad", "rad"),
-        ("_deg", "°"),
-        ("_kJ", "kJ"),
-        ("_J", "J"),
-        ("_W", "W"),
-        ("_N", "N"),
-        ("_ms", "ms"),
-        ("_s", "s"),
-    ];
-    let (quantity, unit) = UNITS
-        .iter()
-        .find_map(|(suffix, unit)| {
-            let q = last.strip_suffix(suffix)?;
-            (!q.is_empty()).then_some((q.to_string(), Some(*unit)))
-        })
-        .unwrap_or((last.clone(), None));
+    let (quantity, unit) = match crate::scene::reference::unit_of(&last) {
+        Some((q, u)) => (q.to_string(), Some(u)),
+        None => (last.clone(), None),
+    };
     let words = |name: &str| -> String {
         let name = name
             .strip_prefix("tp_")

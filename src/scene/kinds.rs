@@ -48,6 +48,8 @@ pub struct Kind<F: Family> {
     from_erased: ErasedReader<F>,
     from_ron: fn(&str) -> Result<Box<F::Spec>, ron::error::SpannedError>,
     from_json: fn(serde_json::Value) -> Result<Box<F::Spec>, serde_json::Error>,
+    /// What serde's derived code says the body looks like (for the generated scene reference).
+    shape: fn() -> Shape,
 }
 
 /// A kind's reader of its body from any deserializer.
@@ -69,7 +71,13 @@ impl<F: Family> Kind<F> {
             from_erased: |d| erased_serde::deserialize::<T>(d).map(T::into_spec),
             from_ron: read_ron::<F, T>,
             from_json: |v| serde_json::from_value::<T>(v).map(T::into_spec),
+            shape: shape_of::<T>,
         }
+    }
+
+    /// The shape of the kind's body, as its `Deserialize` declares it.
+    pub fn shape(&self) -> Shape {
+        (self.shape)()
     }
 
     /// The name scenes write.
@@ -132,6 +140,80 @@ impl<F: Family> Kinds<F> {
     /// The registered names, in registration order.
     pub fn names(&self) -> &'static [&'static str] {
         self.names
+    }
+
+    /// The kinds, in registration order.
+    pub fn iter(&self) -> impl Iterator<Item = &Kind<F>> {
+        self.list.iter()
+    }
+}
+
+/// What a serde type's derived `Deserialize` asks of its input: the one thing that can be read
+/// off a type without a value of it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Shape {
+    /// A struct with these field names (in declaration order), under this name.
+    Struct(&'static str, &'static [&'static str]),
+    /// A newtype struct (`Kind(value)`) of this name.
+    Newtype(&'static str),
+    /// An enum with these variants.
+    Enum(&'static str, &'static [&'static str]),
+    /// Something else (a map, a sequence, a scalar, a struct with flattened fields).
+    Other,
+}
+
+/// The [`Shape`] `T`'s `Deserialize` asks for: it is handed a deserializer that records the
+/// first request and then fails.
+pub fn shape_of<T: DeserializeOwned>() -> Shape {
+    let mut shape = Shape::Other;
+    let _ = T::deserialize(ShapeProbe { shape: &mut shape });
+    shape
+}
+
+/// The deserializer of [`shape_of`].
+struct ShapeProbe<'a> {
+    shape: &'a mut Shape,
+}
+
+impl<'de> Deserializer<'de> for ShapeProbe<'_> {
+    type Error = de::value::Error;
+
+    fn deserialize_any<V: de::Visitor<'de>>(self, _: V) -> Result<V::Value, Self::Error> {
+        Err(de::Error::custom("shape probe"))
+    }
+
+    fn deserialize_struct<V: de::Visitor<'de>>(
+        self,
+        name: &'static str,
+        fields: &'static [&'static str],
+        _: V,
+    ) -> Result<V::Value, Self::Error> {
+        *self.shape = Shape::Struct(name, fields);
+        Err(de::Error::custom("shape probe"))
+    }
+
+    fn deserialize_newtype_struct<V: de::Visitor<'de>>(
+        self,
+        name: &'static str,
+        _: V,
+    ) -> Result<V::Value, Self::Error> {
+        *self.shape = Shape::Newtype(name);
+        Err(de::Error::custom("shape probe"))
+    }
+
+    fn deserialize_enum<V: de::Visitor<'de>>(
+        self,
+        name: &'static str,
+        variants: &'static [&'static str],
+        _: V,
+    ) -> Result<V::Value, Self::Error> {
+        *self.shape = Shape::Enum(name, variants);
+        Err(de::Error::custom("shape probe"))
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        option unit unit_struct seq tuple tuple_struct map identifier ignored_any
     }
 }
 

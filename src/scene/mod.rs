@@ -10,6 +10,7 @@ pub mod kinds;
 pub mod load;
 pub mod part;
 pub mod paths;
+pub mod reference;
 pub mod schedule;
 pub mod schema;
 pub mod start_speeds;

@@ -78,7 +78,7 @@ fn closed_loop_beats_table_4_1() {
 #[test]
 fn with_actuator_lag_and_noise_the_closed_loop_still_saves_clutch_energy() {
     // Table 4.2's clutch-energy figure is reached; its jerk figure is not on this plant (see the
-    // README's control study: the 0.45 s lag is longer than the whole closed-loop shift).
+    // docs/control_study.md: the 0.45 s lag is longer than the whole closed-loop shift).
     let (open, _) = run("jeep_wj_45rfe_1_2.ron");
     let (noisy, _) = run("jeep_wj_45rfe_1_2_closed_loop_actuator_noise.ron");
     let (j0, e0, t0) = shift(&open);

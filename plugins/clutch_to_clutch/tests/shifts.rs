@@ -1,6 +1,6 @@
 //! The plugin's strategies on the 545RFE: every closed-loop upshift of the 75 % launch is free of
 //! flare and tie-up, power-on downshifts match speeds, and the energy balance closes over every
-//! shift. Thresholds (stated here, reported in the README):
+//! shift. Thresholds (stated here, reported in docs/shift_quality_545rfe.md):
 //! - flare: turbine at most 30 rpm above its old-gear speed (upshifts) or its new-gear speed
 //!   (downshifts);
 //! - tie-up: the off-going clutch never carries more than 20 N·m against its old-gear sign while

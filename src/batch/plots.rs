@@ -337,6 +337,89 @@ mod tests {
     }
 
     #[test]
+    fn the_pareto_plot_frames_the_front_and_marks_the_winner() {
+        let spec: SweepSpec = ron::from_str(
+            r#"(name: "t", sampling: Random(count: 20, seed: 1),
+                parameters: [(path: "x", values: Range(from: 0.0, to: 1.0, steps: 0), label: Some("tp_slope_Nm_per_s"))],
+                objective: Some((jerk_scale_m2_s5: 1.0, energy_scale_J: 1000.0, include_after_lock: false)))"#,
+        )
+        .unwrap();
+        // 18 well-behaved cases, and 2 unstable ones that are cheap in energy (so on the front)
+        // but have a hundred times the jerk.
+        let mut rows: Vec<CaseResult> = (0..18)
+            .map(|i| {
+                let f = f64::from(i);
+                row(
+                    i as usize,
+                    8000.0 + 100.0 * f,
+                    2.0 + (f - 9.0).powi(2) / 8.0,
+                )
+            })
+            .collect();
+        rows.push(row(18, 3000.0, 900.0));
+        rows.push(row(19, 3500.0, 800.0));
+        for r in &mut rows {
+            r.params = vec![r.id as f64 / 20.0];
+        }
+        // The cost is jerk + energy in kJ; the winner has the least.
+        let winner = (0..18)
+            .min_by(|&a, &b| {
+                let cost =
+                    |i: usize| rows[i].figures.jerk_shift + rows[i].figures.energy_shift_J / 1e3;
+                cost(a).total_cmp(&cost(b))
+            })
+            .unwrap();
+        let dir = std::env::temp_dir().join(format!("shiftlab_sweep_plots_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let written = write_sweep_plots(&spec, &rows, &dir).unwrap();
+        assert_eq!(
+            written.len(),
+            4,
+            "pareto and one vs_ plot, PNG and SVG: {written:?}"
+        );
+        let svg = std::fs::read_to_string(dir.join("pareto.svg")).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let texts: Vec<&str> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .filter_map(|n| n.text().map(str::trim))
+            .collect();
+        assert!(
+            texts.contains(&format!("winner: case {winner}").as_str()),
+            "{texts:?}"
+        );
+        let shown_label = texts
+            .iter()
+            .find(|t| t.contains(" shown, "))
+            .expect("the count of cases off the axes");
+        let numbers: Vec<usize> = shown_label
+            .split(|c: char| !c.is_ascii_digit())
+            .filter_map(|n| n.parse().ok())
+            .collect();
+        assert_eq!(numbers.iter().sum::<usize>(), 20, "{shown_label}");
+        assert!(
+            numbers[1] >= 2,
+            "the unstable cases are off the axes: {shown_label}"
+        );
+        // The small dots drawn in the plotting area are the cases shown; the winner is one large dot.
+        let circles = |r: &str| {
+            doc.descendants()
+                .filter(|n| n.has_tag_name("circle") && n.attribute("r") == Some(r))
+                .filter(|n| {
+                    n.attribute("cx")
+                        .and_then(|x| x.parse::<f64>().ok())
+                        .is_some_and(|x| x < 960.0)
+                })
+                .count()
+        };
+        assert_eq!(circles("3"), numbers[0]);
+        assert_eq!(circles("8"), 1);
+        let vs = std::fs::read_to_string(dir.join("vs_tp_slope_Nm_per_s.svg")).unwrap();
+        assert!(vs.contains("Shift quality against torque-phase slope, N·m/s"));
+    }
+
+    #[test]
     fn pareto_front_keeps_exactly_the_undominated_cases() {
         let rows = vec![
             row(0, 10.0, 5.0),

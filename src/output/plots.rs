@@ -1436,6 +1436,37 @@ mod tests {
     }
 
     #[test]
+    fn thinning_keeps_the_ends_and_every_column_s_extremes() {
+        // 10 000 samples of a fast sine over 100 pixel columns.
+        let run: Vec<(f64, f64)> = (0..10_000)
+            .map(|i| {
+                let t = f64::from(i) * 1e-4;
+                (t, (t * 700.0).sin())
+            })
+            .collect();
+        let window = (0.0, 1.0);
+        let thinned = thin(&run, window, 100);
+        assert!(thinned.len() <= 400, "{}", thinned.len());
+        assert_eq!(thinned.first(), run.first());
+        assert_eq!(thinned.last(), run.last());
+        // Every column's lowest and highest sample survives, in time order.
+        for column in 0..100 {
+            let in_column = |p: &&(f64, f64)| (p.0 * 100.0).floor() as i32 == column;
+            let (lo, hi) = run
+                .iter()
+                .filter(in_column)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p.1), hi.max(p.1))
+                });
+            let kept: Vec<f64> = thinned.iter().filter(in_column).map(|p| p.1).collect();
+            assert!(kept.contains(&lo) && kept.contains(&hi), "column {column}");
+        }
+        assert!(thinned.windows(2).all(|w| w[0].0 < w[1].0));
+        // Short runs are left as they are.
+        assert_eq!(thin(&run[..50], window, 100), run[..50].to_vec());
+    }
+
+    #[test]
     fn degenerate_ranges_get_a_span() {
         let (lo, hi) = widen((42.0, 42.0));
         assert!(lo < 42.0 && hi > 42.0);

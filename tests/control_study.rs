@@ -96,10 +96,11 @@ fn with_actuator_lag_and_noise_the_closed_loop_still_saves_clutch_energy() {
 fn the_noisy_scene_is_reproducible_bit_for_bit() {
     let (a, ra) = run("jeep_wj_45rfe_1_2_closed_loop_actuator_noise.ron");
     let (b, rb) = run("jeep_wj_45rfe_1_2_closed_loop_actuator_noise.ron");
-    assert_eq!(
-        serde_json::to_string(&a).unwrap(),
-        serde_json::to_string(&b).unwrap()
-    );
+    // All but the wall-clock time of the simulation.
+    let text = |s: &shiftlab::output::Summary| {
+        shiftlab::output::summary::without_wall_time(&serde_json::to_string(s).unwrap())
+    };
+    assert_eq!(text(&a), text(&b));
     let m = |r: &shiftlab::sim::RunResult| {
         r.trace
             .column("clutch2_torque_measured_Nm")

@@ -141,10 +141,11 @@ fn energy_balance_closes() {
 fn same_scene_same_numbers_bit_for_bit() {
     let (a, ra) = summary();
     let (b, rb) = summary();
-    assert_eq!(
-        serde_json::to_string(&a).unwrap(),
-        serde_json::to_string(&b).unwrap()
-    );
+    // All but the wall-clock time of the simulation.
+    let text = |s: &shiftlab::output::Summary| {
+        shiftlab::output::summary::without_wall_time(&serde_json::to_string(s).unwrap())
+    };
+    assert_eq!(text(&a), text(&b));
     for name in ra.trace.names() {
         let (x, y) = (
             ra.trace.column(name).unwrap(),

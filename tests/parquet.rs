@@ -206,3 +206,48 @@ fn a_sweep_and_its_merge_write_results_parquet() {
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&merged);
 }
+
+/// `trace.parquet` of a real run (`RunFolder::prepare_as` with Parquet, as `shiftlab run
+/// --format parquet` writes it) holds the held trace: the CSV's columns in order, every value
+/// bit for bit, every row's phase.
+#[test]
+fn a_parquet_trace_holds_the_trace_bit_for_bit() {
+    use shiftlab::output::{RunFolder, TraceFormat};
+    let dir = out("trace");
+    let app = shiftlab::App::new();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_545rfe.ron");
+    let loaded = app.load_file(&scene).unwrap();
+    let sim = shiftlab::sim::Simulation::new(loaded.resolved);
+    let folder = RunFolder::prepare_as(&dir.join("run"), TraceFormat::Parquet).unwrap();
+    let result = sim.run();
+    let (_, files) = app
+        .write_run_into(folder, &loaded.scene, &result, false)
+        .unwrap();
+    assert_eq!(files[0], "trace.parquet");
+    assert!(!dir.join("run/trace.csv").exists());
+    let trace = &result.trace;
+    let reader = SerializedFileReader::try_from(dir.join("run/trace.parquet").as_path()).unwrap();
+    let schema = reader.metadata().file_metadata().schema_descr_ptr();
+    let names: Vec<String> = schema.columns().iter().map(|c| c.name().into()).collect();
+    let mut expected = vec!["time_s".to_string(), "phase".to_string()];
+    expected.extend(trace.names()[1..].iter().cloned());
+    assert_eq!(names, expected);
+    let mut rows = 0;
+    for (r, row) in reader.get_row_iter(None).unwrap().enumerate() {
+        let row = row.unwrap();
+        assert_eq!(row.get_string(1).unwrap(), trace.phase(r));
+        let values = trace.row(r);
+        for (i, &v) in values.iter().enumerate() {
+            let column = if i == 0 { 0 } else { i + 1 };
+            let read = row.get_double(column).unwrap();
+            assert!(
+                read.to_bits() == v.to_bits() || (read.is_nan() && v.is_nan()),
+                "row {r} column {}: {read} against {v}",
+                names[column]
+            );
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, trace.len());
+    assert!(rows > 1000);
+}

@@ -62,13 +62,13 @@ pub struct Figures {
 }
 
 impl Figures {
-    /// The figures of a run's summary.
+    /// The figures of a run's summary: of its scored shift (see [`Summary::score_shift`]).
     pub fn from_summary(s: &Summary) -> Self {
         let get = |phase: &str, f: fn(&crate::metrics::PhaseQuality) -> f64| {
             s.phases.get(phase).map_or(f64::NAN, f)
         };
         Figures {
-            command_s: s.shift_commands.first().map_or(f64::NAN, |c| c.time_s),
+            command_s: s.scored().map_or(f64::NAN, |c| c.command_s),
             torque_phase_s: get("torque_phase", |p| p.duration_s),
             inertia_phase_s: get("inertia_phase", |p| p.duration_s),
             shift_time_s: get("shift", |p| p.duration_s),

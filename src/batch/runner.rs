@@ -131,12 +131,12 @@ fn run_case_with(
         match folder.as_mut() {
             None => sim = sim.without_trace(),
             Some(f) if scene.solver.stream_trace => {
-                f.stream(&mut sim).map_err(|e| e.to_string())?
+                f.stream(&mut sim, false).map_err(|e| e.to_string())?
             }
             Some(_) => {}
         }
         let result = sim.run();
-        let summary = match folder {
+        let mut summary = match folder {
             Some(f) => {
                 app.write_run_into(f, &scene, &result, false)
                     .map_err(|e| e.to_string())?
@@ -144,6 +144,7 @@ fn run_case_with(
             }
             None => app.summary(&scene, &result),
         };
+        summary.score_shift(spec.shift);
         Ok((Figures::from_summary(&summary), result.error))
     })
 }

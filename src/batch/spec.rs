@@ -28,6 +28,12 @@ pub struct SweepSpec {
     /// Keep each case's trace.csv under `DIR/cases/<id>/` (off: sweeps keep only figures).
     #[serde(default)]
     pub keep_traces: bool,
+    /// Which shift of each case the figures (and so the objective) score: its position among
+    /// the shifts the case makes, from 0, as in the `shifts` of its `summary.json`
+    /// (`shift: 2` is the third shift of a multi-shift launch). A case that does not make that
+    /// shift has NaN figures. Default 0, the first shift.
+    #[serde(default)]
+    pub shift: usize,
 }
 
 /// How the cases of a sweep are drawn.

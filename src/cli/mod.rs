@@ -9,7 +9,7 @@
 
 use crate::App;
 use crate::output::files::safe_name;
-use crate::output::{OutputLock, RunFolder};
+use crate::output::{OutputLock, RunFolder, TraceFormat};
 use crate::scene::Loaded;
 use crate::sim::Simulation;
 use clap::{Parser, Subcommand};
@@ -41,6 +41,10 @@ enum Command {
         /// Skip the PNG plots.
         #[arg(long)]
         no_plots: bool,
+        /// The trace's file format: `csv` (trace.csv, streamed while the run goes) or `parquet`
+        /// (trace.parquet, written after the run; needs a build with the `parquet` feature).
+        #[arg(long, value_enum, default_value_t = TraceFormatArg::Csv)]
+        format: TraceFormatArg,
         /// Add a scene controller (or monitor) the scene does not list, written as in its
         /// `controllers`, e.g. `--controller 'ShiftQuality(input: "turbine")'`; repeatable.
         #[arg(long = "controller", value_name = "KIND(...)")]
@@ -97,6 +101,10 @@ enum Command {
         /// Skip the PNG plots.
         #[arg(long)]
         no_plots: bool,
+        /// Which shift of each run to compare: its position among the run's shifts, from 0, as
+        /// in the `shifts` of summary.json (a multi-shift launch's third shift is `--shift 2`).
+        #[arg(long, default_value_t = 0, value_name = "N")]
+        shift: usize,
     },
     /// Load and validate a scene without simulating it; non-zero exit on a bad scene.
     Check {
@@ -143,8 +151,9 @@ where
             scene,
             out,
             no_plots,
+            format,
             controllers,
-        } => run_scene(app, &scene, out, no_plots, &controllers),
+        } => run_scene(app, &scene, out, no_plots, format.into(), &controllers),
         Command::Sweep {
             scene,
             spec,
@@ -164,7 +173,8 @@ where
             out,
             labels,
             no_plots,
-        } => compare(app, &scenes, out, labels, no_plots),
+            shift,
+        } => compare(app, &scenes, out, labels, no_plots, shift),
         Command::Check { scenes } => {
             let mut failed = false;
             for path in scenes {
@@ -195,11 +205,30 @@ where
     }
 }
 
+/// `--format` of `run`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum TraceFormatArg {
+    /// trace.csv.
+    Csv,
+    /// trace.parquet.
+    Parquet,
+}
+
+impl From<TraceFormatArg> for TraceFormat {
+    fn from(f: TraceFormatArg) -> Self {
+        match f {
+            TraceFormatArg::Csv => TraceFormat::Csv,
+            TraceFormatArg::Parquet => TraceFormat::Parquet,
+        }
+    }
+}
+
 fn run_scene(
     app: &App,
     path: &std::path::Path,
     out: Option<PathBuf>,
     no_plots: bool,
+    format: TraceFormat,
     controllers: &[String],
 ) -> ExitCode {
     let loaded = app
@@ -213,22 +242,28 @@ fn run_scene(
         }
     };
     let mut sim = Simulation::new(resolved);
-    let streamed = scene.solver.stream_trace;
-    if let Err(e) = sim.check_memory(streamed) {
+    // A CSV trace is always streamed to its file as the run records it: the rows are formatted
+    // while the run goes, and only those the plots draw stay in memory (none without plots). A
+    // Parquet trace is held and written after the run.
+    // The memory a run may take is checked as the scene asks (`solver.stream_trace`), so that
+    // `run` refuses what `check` refuses: a scene that does not ask for a streamed trace must
+    // fit in memory held (and so is not a file of many gigabytes either).
+    let streamed = format == TraceFormat::Csv;
+    if let Err(e) = sim.check_memory(scene.solver.stream_trace) {
         eprintln!("{}", memory_error(path, &e));
         return ExitCode::FAILURE;
     }
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(safe_name(&scene.name)));
     // Locked until the files are written, and the trace file open: a busy or unwritable folder
     // stops the run here, before it simulates anything.
-    let mut folder = match RunFolder::prepare(&dir) {
+    let mut folder = match RunFolder::prepare_as(&dir, format) {
         Ok(f) => f,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::FAILURE;
         }
     };
-    if streamed && let Err(e) = folder.stream(&mut sim) {
+    if streamed && let Err(e) = folder.stream(&mut sim, !no_plots) {
         eprintln!("error: {}: {e}", dir.display());
         return ExitCode::FAILURE;
     }
@@ -510,6 +545,7 @@ fn compare(
     out: Option<PathBuf>,
     labels: Option<Vec<String>>,
     no_plots: bool,
+    shift: usize,
 ) -> ExitCode {
     use crate::output::compare;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("compare"));
@@ -535,7 +571,16 @@ fn compare(
             eprintln!("error: {}: the run failed: {e}", path.display());
             return ExitCode::FAILURE;
         }
-        let summary = app.summary(&scene, &result);
+        let mut summary = app.summary(&scene, &result);
+        if !summary.score_shift(shift) {
+            eprintln!(
+                "error: {}: --shift {shift}: the run makes {} shift{} (numbered from 0)",
+                path.display(),
+                summary.shifts.len(),
+                if summary.shifts.len() == 1 { "" } else { "s" }
+            );
+            return ExitCode::FAILURE;
+        }
         runs.push((summary, result.trace));
     }
     let names: Vec<&str> = runs.iter().map(|(s, _)| s.scene.as_str()).collect();

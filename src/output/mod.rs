@@ -10,6 +10,8 @@ pub mod plots;
 pub mod report;
 pub mod run_folder;
 pub mod summary;
+#[cfg(feature = "parquet")]
+pub mod trace_parquet;
 pub mod trace_sink;
 
 pub use crate::record::Trace;
@@ -20,6 +22,31 @@ pub use run_folder::RunFolder;
 pub use summary::Summary;
 
 use std::path::Path;
+
+/// The file format of a run's trace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TraceFormat {
+    /// `trace.csv` (see [`csv`]).
+    #[default]
+    Csv,
+    /// `trace.parquet`, with the cargo feature `parquet` (see `trace_parquet`).
+    Parquet,
+}
+
+impl TraceFormat {
+    /// The trace's file name.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            TraceFormat::Csv => "trace.csv",
+            TraceFormat::Parquet => "trace.parquet",
+        }
+    }
+
+    /// Whether this build writes the format (Parquet needs the `parquet` feature).
+    pub fn available(self) -> bool {
+        self == TraceFormat::Csv || cfg!(feature = "parquet")
+    }
+}
 
 /// Writes `trace.csv`, `summary.json`, the registered reports and (if `plots`) the registered
 /// plots into `dir`, a folder inside an output folder that is locked already (a sweep's case) or

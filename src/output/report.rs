@@ -170,16 +170,18 @@ impl SummarySection for SummaryField {
     }
 }
 
-/// The core's sections: the fields of [`Summary`], in the order `summary.json` has always had.
+/// The core's sections: the fields of [`Summary`], `format_version` and `run` first.
 pub fn core_sections() -> Vec<SummaryField> {
     vec![
+        SummaryField::new("format_version", |s| &s.format_version),
+        SummaryField::new("run", |s| &s.run),
         SummaryField::new("scene", |s| &s.scene),
         SummaryField::new("end_time_s", |s| &s.end_time_s),
         SummaryField::new("error", |s| &s.error),
         SummaryField::new("events", |s| &s.events),
         SummaryField::new("shift_commands", |s| &s.shift_commands),
         SummaryField::new("phase_intervals", |s| &s.phase_intervals),
-        SummaryField::new("phases", |s| &s.phases),
+        SummaryField::new("shifts", |s| &s.shifts),
         SummaryField::new("energy_balance", |s| &s.energy_balance),
         SummaryField::new("solver", |s| &s.solver),
     ]

@@ -55,8 +55,10 @@ impl ColumnBlock {
 ///
 /// A column holds its value until its writer sets a new one, so a controller that writes only
 /// while it acts leaves its last value in the rows after; a column never written reads `NaN`.
-/// `time_s` is always the first column. Names are not required to be unique (a body's speed and
-/// the vehicle speed are both `vehicle_speed_m_s` today); [`Recording::find`] gives the first.
+/// `time_s` is always the first column. Names are unique: a column registered under a name that
+/// is taken already gets the first free name of `<name>_2`, `<name>_3`, ... (a channel and a part
+/// output both called `drive_torque_Nm`), so every reader of the trace finds each column by its
+/// name.
 #[derive(Resource, Debug)]
 pub struct Recording {
     names: Vec<String>,
@@ -94,7 +96,15 @@ impl Recording {
     /// Registers a column (its value starts as `NaN`). Columns are registered while the world is
     /// built, before the first row; one registered later is not recorded.
     pub fn column(&mut self, name: impl Into<String>) -> Column {
-        self.names.push(name.into());
+        let mut name = name.into();
+        if self.find(&name).is_some() {
+            let base = name.clone();
+            name = (2..)
+                .map(|k| format!("{base}_{k}"))
+                .find(|n| self.find(n).is_none())
+                .expect("a free name");
+        }
+        self.names.push(name);
         self.values.push(f64::NAN);
         Column(self.names.len() - 1)
     }
@@ -254,5 +264,24 @@ mod tests {
         assert!(t.column("never").unwrap().iter().all(|v| v.is_nan()));
         assert_eq!(t.phase(2), "second");
         let _ = never;
+    }
+
+    #[test]
+    fn a_taken_name_gets_the_first_free_suffix() {
+        let mut r = Recording::new(1);
+        let a = r.column("drive_torque_Nm");
+        r.column("drive_torque_Nm_2");
+        let b = r.column("drive_torque_Nm");
+        assert_ne!(a, b);
+        assert_eq!(
+            r.names(),
+            [
+                "time_s",
+                "drive_torque_Nm",
+                "drive_torque_Nm_2",
+                "drive_torque_Nm_3"
+            ]
+        );
+        assert_eq!(r.find("drive_torque_Nm"), Some(a));
     }
 }

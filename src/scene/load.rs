@@ -178,6 +178,7 @@ fn error_at(
 /// table is found relative to the folder of `file`.
 pub fn load_str(kinds: &Arc<KindRegistry>, file: &str, source: &str) -> Result<Loaded, SceneError> {
     let mut scene = parse(kinds, file, source)?;
+    scene.origin = super::SceneOrigin::of(file, source);
     let map = SourceMap::new(file, source);
     no_nan(file, &map)?;
     if let Some(schedule) = &mut scene.gain_schedule {

@@ -8,6 +8,7 @@ pub mod error;
 pub mod item;
 pub mod kinds;
 pub mod load;
+pub mod origin;
 pub mod part;
 pub mod paths;
 pub mod schedule;
@@ -18,6 +19,7 @@ pub mod table_file;
 pub use build::{Resolved, SensorIds};
 pub use error::SceneError;
 pub use load::{parse, parse_ron, read_ron, ron_options};
+pub use origin::SceneOrigin;
 pub use schema::Scene;
 
 /// A scene as loaded: the scene as it runs (its gain schedule applied) and its resolution.

@@ -46,6 +46,10 @@ pub struct Scene {
     /// control); see [`crate::shift::control`].
     #[serde(default)]
     pub controllers: Vec<crate::shift::control::ControllerEntry>,
+    /// The file the scene was read from (not part of the scene text: see
+    /// [`super::SceneOrigin`]).
+    #[serde(skip)]
+    pub origin: super::SceneOrigin,
 }
 
 /// Run length, control tick and integration accuracy.

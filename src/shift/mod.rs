@@ -12,6 +12,6 @@ pub mod transmission;
 pub use control::{
     Attach, Control, Controllers, PartEntities, ResolveCtx, ShiftStrategies, SpawnCtx,
 };
-pub use phase::{Phase, PhaseInterval, ShiftStage, ShiftState};
+pub use phase::{Phase, PhaseInterval, ShiftRecord, ShiftStage, ShiftState};
 pub use schedule::{ShiftCommand, ShiftDirection, ShiftPlan};
 pub use transmission::{Gear, GearId, Shift, Transmission};

@@ -2,6 +2,7 @@
 //! element carries torque) → inertia phase (the off-going element lets go) → next gear (the
 //! on-coming element locks). It follows the network's events, so phase times are event times.
 
+use super::schedule::ShiftDirection;
 use super::transmission::GearId;
 use crate::network::{FrictionId, PlantEvent, PlantEventKind};
 use bevy_ecs::prelude::*;
@@ -73,6 +74,10 @@ impl Phase {
 pub struct ActiveShift {
     /// Shift entity.
     pub shift: Entity,
+    /// Position of the shift in the scene's `transmission.shifts`.
+    pub plan: usize,
+    /// Up or down.
+    pub direction: ShiftDirection,
     /// Gear shifted to.
     pub to: GearId,
     /// Off-going element.
@@ -102,6 +107,42 @@ pub struct ShiftState {
     pub boundaries: Vec<(f64, Vec<f64>)>,
     /// Times of shift commands.
     pub commands: Vec<(f64, String)>,
+    /// Every shift commanded, in order, with what the core measured of it.
+    pub shifts: Vec<ShiftRecord>,
+}
+
+/// One shift of a run, as the core follows it: which it was, when it was commanded and ended,
+/// and the flare and tie-up measured at the end of every control tick while it was in progress.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(non_snake_case)] // fields carry their units
+pub struct ShiftRecord {
+    /// Position of the shift in the scene's `transmission.shifts`.
+    pub plan: usize,
+    /// Gear shifted from.
+    pub from: GearId,
+    /// Gear shifted to.
+    pub to: GearId,
+    /// Up or down.
+    pub direction: ShiftDirection,
+    /// Command time, s.
+    pub commanded_s: f64,
+    /// Element that hands over.
+    pub off_going: FrictionId,
+    /// Element that takes over.
+    pub on_coming: FrictionId,
+    /// When the on-coming element locked (the new gear), s; `None` for a shift the run ended
+    /// in.
+    pub ended_s: Option<f64>,
+    /// Largest flare, rad/s: the input (turbine) above its old-gear speed in an upshift, above
+    /// its new-gear speed in a downshift, 0 if it never was; `None` where it does not apply (a
+    /// scene without a turbine sensor, or gears whose ratio the network does not fix).
+    pub flare_rad_s: Option<f64>,
+    /// Largest tie-up torque, N·m: the torque the off-going element carries against the sign it
+    /// had at the command while it is still locked, 0 if none; `None` where it does not apply
+    /// (an off-going one-way clutch, which cannot carry torque of the other sign).
+    pub tieup_Nm: Option<f64>,
+    /// Sign of the off-going element's torque at the command (set at the first measurement).
+    pub(crate) off_going_sign: Option<f64>,
 }
 
 impl ShiftState {
@@ -116,6 +157,7 @@ impl ShiftState {
             intervals: Vec::new(),
             boundaries: Vec::new(),
             commands: Vec::new(),
+            shifts: Vec::new(),
         }
     }
 
@@ -141,6 +183,19 @@ impl ShiftState {
                 self.gear_name(active.to)
             ),
         ));
+        self.shifts.push(ShiftRecord {
+            plan: active.plan,
+            from: self.gear,
+            to: active.to,
+            direction: active.direction,
+            commanded_s: t,
+            off_going: active.off_going,
+            on_coming: active.on_coming,
+            ended_s: None,
+            flare_rad_s: None,
+            tieup_Nm: None,
+            off_going_sign: None,
+        });
         self.active = Some(active);
         self.enter(Phase::Shifting(ShiftStage::Fill), t, energies);
     }
@@ -178,6 +233,9 @@ impl ShiftState {
                 }
                 self.gear = active.to;
                 self.active = None;
+                if let Some(record) = self.shifts.last_mut() {
+                    record.ended_s = Some(t);
+                }
                 let name = self.gear_name(self.gear).to_string();
                 self.enter(Phase::Gear(name), t, energies);
             }
@@ -206,6 +264,25 @@ impl ShiftState {
             start_s: self.phase_start_s,
             end_s: time_s,
         });
+    }
+
+    /// The phases of shift `record` (one of [`ShiftState::shifts`]): the intervals from its
+    /// command to its new gear (`fill`, `torque_phase`, `inertia_phase`, those it went through),
+    /// or to the run's end.
+    pub fn phases_of(&self, record: &ShiftRecord) -> &[PhaseInterval] {
+        let start = self
+            .intervals
+            .iter()
+            .position(|i| i.start_s == record.commanded_s && i.name == ShiftStage::Fill.name());
+        let Some(start) = start else {
+            return &[];
+        };
+        let stages = [ShiftStage::Fill, ShiftStage::Torque, ShiftStage::Inertia].map(|s| s.name());
+        let len = self.intervals[start..]
+            .iter()
+            .take_while(|i| stages.contains(&i.name.as_str()))
+            .count();
+        &self.intervals[start..start + len]
     }
 
     /// The interval of the first phase with this name, if any.

@@ -6,11 +6,12 @@
 use super::commands::{ChannelCommand, Command};
 use super::readouts::*;
 use super::resources::*;
+use crate::network::MemberId;
 use crate::network::Plant;
 use crate::record::{Column, ColumnBlock, Recording};
-use crate::shift::control::CommandProfiles;
+use crate::shift::control::{CommandProfiles, PartEntities};
 use crate::shift::phase::ActiveShift;
-use crate::shift::{ShiftCommand, ShiftPlan, ShiftState};
+use crate::shift::{ShiftCommand, ShiftDirection, ShiftPlan, ShiftState};
 use bevy_ecs::prelude::*;
 
 /// Turns over a message buffer, once per tick, by the one system that writes that type, before it
@@ -50,6 +51,8 @@ pub fn shift_schedule(
         {
             let active = ActiveShift {
                 shift: entity,
+                plan: plan.index,
+                direction: plan.direction,
                 to: plan.to,
                 off_going: plan.off_going,
                 on_coming: plan.on_coming,
@@ -278,9 +281,21 @@ pub struct CoreColumns {
     /// `output_torque_Nm` and the output it copies.
     pub(crate) output_torque: Option<(Column, usize)>,
     /// `vehicle_speed_m_s`, `accel_m_s2`, `jerk_m_s3` and the body they read.
-    pub(crate) vehicle: Option<(ColumnBlock, usize)>,
+    pub(crate) vehicle: Option<VehicleColumns>,
     /// Time and acceleration of the previous row, for jerk.
     pub(crate) previous_accel: Option<(f64, f64)>,
+}
+
+/// The vehicle's trace columns.
+#[derive(Debug)]
+pub struct VehicleColumns {
+    /// `vehicle_speed_m_s`, unless the body's own speed column has that name (it is then that
+    /// column).
+    pub(crate) speed: Option<Column>,
+    /// `accel_m_s2` and `jerk_m_s3`.
+    pub(crate) accel_jerk: ColumnBlock,
+    /// The body (its member index).
+    pub(crate) body: usize,
 }
 
 /// Feeds the quality meter with the vehicle's acceleration at the end of the tick.
@@ -290,7 +305,7 @@ fn sample_quality(
     meter: &mut crate::metrics::QualityMeter,
     seen: &mut usize,
 ) {
-    let Some((_, v)) = readings.columns.vehicle else {
+    let Some(v) = readings.columns.vehicle.as_ref().map(|v| v.body) else {
         return;
     };
     let boundaries = state.map_or(&[][..], |s| {
@@ -338,14 +353,81 @@ pub(crate) fn record_row(rec: &mut Recording, readings: &mut PlantReadings, phas
     if let Some((c, o)) = columns.output_torque {
         rec.set(c, readings.outputs[o]);
     }
-    if let Some((block, v)) = columns.vehicle {
+    if let Some(vehicle) = &columns.vehicle {
+        let v = vehicle.body;
         let a = readings.accel[v];
         let jerk = match columns.previous_accel {
             Some((t0, a0)) if t > t0 => (a - a0) / (t - t0),
             _ => 0.0,
         };
         columns.previous_accel = Some((t, a));
-        rec.block_mut(block).copy_from_slice(&[speeds[v], a, jerk]);
+        if let Some(c) = vehicle.speed {
+            rec.set(c, speeds[v]);
+        }
+        rec.block_mut(vehicle.accel_jerk)
+            .copy_from_slice(&[a, jerk]);
     }
     rec.take_row(phase);
+}
+
+/// What the core's measurement of every shift reads (a resource of a world with a
+/// transmission): see [`measure_shift`].
+#[derive(Resource, Debug)]
+pub struct ShiftMeasurePlan {
+    /// The input (turbine sensor) and output members, when the scene has a turbine sensor.
+    pub(crate) input_output: Option<(MemberId, MemberId)>,
+    /// Per shift of the scene (by its position): the speed ratios input/output of its old and
+    /// new gear, where the network fixes them.
+    pub(crate) ratios: Vec<Option<(f64, f64)>>,
+    /// Per friction element: whether it is a one-way clutch.
+    pub(crate) one_way: Vec<bool>,
+}
+
+/// Measures the shift in progress at the end of the tick: its flare and its tie-up (see
+/// [`crate::shift::ShiftRecord`]).
+pub fn measure_shift(
+    mut state: ResMut<ShiftState>,
+    plan: Res<ShiftMeasurePlan>,
+    parts: Res<PartEntities>,
+    readouts: Query<&Readout>,
+) {
+    if state.active.is_none() {
+        return;
+    }
+    let Some(record) = state.shifts.last_mut() else {
+        return;
+    };
+    let speed = |m: MemberId| {
+        readouts
+            .get(parts.member(m))
+            .ok()
+            .and_then(Readout::member)
+            .map_or(f64::NAN, |r| r.speed)
+    };
+    if let (Some((input, output)), Some(Some((from, to)))) =
+        (plan.input_output, plan.ratios.get(record.plan))
+    {
+        let ratio = match record.direction {
+            ShiftDirection::Up => *from,
+            ShiftDirection::Down => *to,
+        };
+        let flare = speed(input) - ratio * speed(output);
+        record.flare_rad_s = Some(record.flare_rad_s.unwrap_or(0.0).max(flare));
+    }
+    let one_way = plan.one_way.get(record.off_going.index()) != Some(&false);
+    let off = readouts
+        .get(parts.friction(record.off_going))
+        .ok()
+        .and_then(Readout::friction);
+    if let (false, Some(off)) = (one_way, off) {
+        let sign = *record
+            .off_going_sign
+            .get_or_insert(if off.torque_Nm >= 0.0 { 1.0 } else { -1.0 });
+        let against = if off.locked() {
+            -sign * off.torque_Nm
+        } else {
+            0.0
+        };
+        record.tieup_Nm = Some(record.tieup_Nm.unwrap_or(0.0).max(against));
+    }
 }

@@ -4,7 +4,7 @@ use super::commands::ChannelCommand;
 use super::executor::{SequentialExecutor, has_run_conditions};
 use super::readouts::*;
 use super::resources::*;
-use super::systems::{self, CoreColumns, PlantReadings};
+use super::systems::{self, CoreColumns, PlantReadings, VehicleColumns};
 use crate::network::{EnergyBalance, ForceId, FrictionId, MemberId, Plant, SolverStats};
 use crate::record::{Recording, StreamedTrace, Trace};
 use crate::scene::Resolved;
@@ -71,6 +71,9 @@ pub struct RunResult {
     /// The world at the end, with every plugin's components and resources (for their summary
     /// sections and plots). The plant, trace and the core's resources above are taken out.
     pub world: World,
+    /// Wall-clock time of [`Simulation::run`] (the tick loop), s; 0 for a run ended by
+    /// [`Simulation::finish`] alone.
+    pub wall_time_s: f64,
 }
 
 const TO_RPM_NAMES: [&str; 3] = ["engine_speed_rpm", "turbine_speed_rpm", "output_speed_rpm"];
@@ -118,9 +121,38 @@ impl Simulation {
             .output_torque
             .map(|o| (recording.column("output_torque_Nm"), o));
         let vehicle = sensors.vehicle.map(|v| {
-            let block = recording
-                .columns(["vehicle_speed_m_s", "accel_m_s2", "jerk_m_s3"].map(String::from));
-            (block, v.index())
+            // A body named `vehicle` has its speed column under this name already, with the same
+            // values: the trace keeps one.
+            let own = speeds.column(v.index());
+            let speed = match recording.find("vehicle_speed_m_s") {
+                Some(c) if Some(c) == own => None,
+                _ => Some(recording.column("vehicle_speed_m_s")),
+            };
+            let block = recording.columns(["accel_m_s2", "jerk_m_s3"].map(String::from));
+            VehicleColumns {
+                speed,
+                accel_jerk: block,
+                body: v.index(),
+            }
+        });
+        let measure_plan = transmission.as_ref().map(|tx| {
+            let input_output = sensors.turbine.map(|input| (input, tx.output));
+            let ratios = tx
+                .shifts
+                .iter()
+                .map(|s| {
+                    let (input, output) = input_output?;
+                    let from = tx.ratio(net, s.from, input, output).ok()?;
+                    let to = tx.ratio(net, s.to, input, output).ok()?;
+                    Some((from, to))
+                })
+                .collect();
+            let one_way = net.frictions().iter().map(|f| f.law.is_one_way()).collect();
+            systems::ShiftMeasurePlan {
+                input_output,
+                ratios,
+                one_way,
+            }
         });
         let columns = CoreColumns {
             speeds,
@@ -199,7 +231,15 @@ impl Simulation {
         // Systems for what a scene may lack are added only when it has it (cheaper per tick than
         // a run condition that says no 6000 times).
         if world.contains_resource::<ShiftState>() {
-            schedule.add_systems(systems::shift_schedule.in_set(TickSet::ShiftLogic));
+            schedule.add_systems((
+                systems::shift_schedule.in_set(TickSet::ShiftLogic),
+                systems::measure_shift
+                    .in_set(TickSet::Record)
+                    .before(systems::measure_and_record),
+            ));
+        }
+        if let Some(plan) = measure_plan {
+            world.insert_resource(plan);
         }
         // Every control use spawns on its entity; each kind used adds its systems once.
         let mut kinds_added: Vec<&'static str> = Vec::new();
@@ -243,7 +283,14 @@ impl Simulation {
     }
 
     /// Runs to the end of the scene (or until the plant fails) and hands back the results.
-    pub fn run(mut self) -> RunResult {
+    pub fn run(self) -> RunResult {
+        let started = std::time::Instant::now();
+        let mut result = self.run_ticks();
+        result.wall_time_s = started.elapsed().as_secs_f64();
+        result
+    }
+
+    fn run_ticks(mut self) -> RunResult {
         let total = self.world.resource::<Clock>().total_ticks();
         // Before anything is allocated for the rows.
         let streamed = self.world.resource::<Recording>().streamed();
@@ -319,6 +366,7 @@ impl Simulation {
                 .remove_resource::<crate::metrics::QualityMeter>()
                 .unwrap_or_default(),
             world: self.world,
+            wall_time_s: 0.0,
         }
     }
 }
@@ -345,8 +393,8 @@ fn first_row(world: &mut World) {
     };
     let phase = state.as_deref().map_or("none", |s| s.phase.name());
     systems::record_row(&mut rec, &mut readings, phase);
-    if let Some((_, v)) = readings.columns.vehicle {
-        meter.sample(0.0, readings.accel[v], std::iter::empty());
+    if let Some(v) = &readings.columns.vehicle {
+        meter.sample(0.0, readings.accel[v.body], std::iter::empty());
     }
 }
 

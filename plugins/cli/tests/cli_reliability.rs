@@ -209,13 +209,21 @@ fn concurrent_runs_into_one_folder_never_mix() {
         }
     }
     assert!(succeeded >= 1);
-    for file in ["trace.csv", "summary.json"] {
-        assert_eq!(
-            std::fs::read(out.join(file)).unwrap(),
-            std::fs::read(reference.join(file)).unwrap(),
-            "{file} is one whole run's"
-        );
-    }
+    assert_eq!(
+        std::fs::read(out.join("trace.csv")).unwrap(),
+        std::fs::read(reference.join("trace.csv")).unwrap(),
+        "trace.csv is one whole run's"
+    );
+    // summary.json, but for its wall-clock time.
+    let summary = |dir: &Path| {
+        let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+        shiftlab::output::summary::without_wall_time(&text)
+    };
+    assert_eq!(
+        summary(&out),
+        summary(&reference),
+        "summary.json is one whole run's"
+    );
 }
 
 /// A folder held by another writer (here this test) is refused by `run`, `sweep` and `merge`
@@ -355,17 +363,25 @@ fn a_streamed_trace_is_the_held_trace() {
     let streamed = dir.join("streamed");
     let o = shiftlab(&["run", &scene, "--out", streamed.to_str().unwrap()], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
-    for file in [
-        "trace.csv",
-        "summary.json",
-        "output_torque.png",
-        "speeds.png",
-    ] {
+    for file in ["trace.csv", "output_torque.png", "speeds.png"] {
         assert!(
             std::fs::read(held.join(file)).unwrap() == std::fs::read(streamed.join(file)).unwrap(),
             "{file} differs"
         );
     }
+    // The summaries but for their `run` blocks (another scene file, `stream_trace` set, the
+    // wall-clock time).
+    let summary = |dir: &Path| {
+        let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+        let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        value
+            .as_object_mut()
+            .unwrap()
+            .remove("run")
+            .expect("a run block");
+        value
+    };
+    assert_eq!(summary(&held), summary(&streamed));
 }
 
 /// A run of 1e8 ticks passed `check`, then reserved 24 GB for its trace (killed by the kernel),

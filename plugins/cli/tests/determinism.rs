@@ -28,8 +28,17 @@ fn shiftlab(args: &[&std::ffi::OsStr]) {
     );
 }
 
+/// A file's bytes; of a `summary.json`, with the value of `run.wall_time_s` taken out, the one
+/// figure that is wall-clock time (see `shiftlab::output::summary::without_wall_time`).
 fn bytes(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    let read = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    if path.file_name().is_some_and(|n| n == "summary.json") {
+        let text = String::from_utf8(read).expect("UTF-8");
+        assert!(text.contains("\"wall_time_s\": "), "{}", path.display());
+        shiftlab::output::summary::without_wall_time(&text).into_bytes()
+    } else {
+        read
+    }
 }
 
 #[test]

@@ -28,8 +28,10 @@ pub struct PhaseQuality {
     /// Jerk integral ∫ ȧ² dt over the phase (eq. 4.1), m²/s⁵.
     pub jerk_m2_s5: f64,
     /// Energy dissipated by the on-coming element (eq. 4.2), J.
+    #[serde(rename = "on_coming_J")]
     pub on_coming_j: f64,
     /// Energy dissipated by the off-going element, J.
+    #[serde(rename = "off_going_J")]
     pub off_going_j: f64,
 }
 
@@ -46,7 +48,9 @@ pub struct ShiftQuality {
     pub phases: Vec<PhaseQuality>,
     /// Largest flare, rad/s (0 if none).
     pub flare_rad_s: f64,
-    /// Largest tie-up torque, N·m (0 if none).
+    /// Largest tie-up torque, N·m (0 if none): the core's figure
+    /// ([`shiftlab::shift::ShiftRecord::tieup_Nm`]).
+    #[serde(rename = "tieup_Nm")]
     pub tieup_nm: f64,
     /// Downshifts: |slip| of the on-coming element when it begins to carry torque (speed
     /// matching; 0 when it locks at sync without slipping), in the element's own slip, rad/s.
@@ -152,13 +156,10 @@ struct Watch {
     commanded_s: f64,
     off: FrictionId,
     on: FrictionId,
-    off_entity: Entity,
     on_entity: Entity,
     ratio_from: f64,
     ratio_to: f64,
-    sign_off: f64,
     flare: f64,
-    tieup: f64,
     mismatch: Option<f64>,
     last_slip_on: f64,
     /// The run's source work and energy residual at the end of the tick of the command, J.
@@ -192,9 +193,7 @@ pub fn watch_shifts(
             let Ok(plan) = plans.get(a.shift) else {
                 return;
             };
-            let (off_entity, on_entity) =
-                (parts.friction(a.off_going), parts.friction(a.on_coming));
-            let t_off = friction(off_entity).map_or(0.0, |r| r.torque_Nm);
+            let on_entity = parts.friction(a.on_coming);
             let (ratio_from, ratio_to) = w.ratios[plan.index];
             w.watches.push(Watch {
                 shift: format!(
@@ -206,13 +205,10 @@ pub fn watch_shifts(
                 commanded_s: a.commanded_s,
                 off: a.off_going,
                 on: a.on_coming,
-                off_entity,
                 on_entity,
                 ratio_from,
                 ratio_to,
-                sign_off: if t_off >= 0.0 { 1.0 } else { -1.0 },
                 flare: 0.0,
-                tieup: 0.0,
                 mismatch: None,
                 last_slip_on: 0.0,
                 start_balance: readings.energy,
@@ -237,7 +233,7 @@ pub fn watch_shifts(
     let Some(k) = w.active else { return };
     let (wt, wo) = (speed(w.input), speed(w.output));
     let watch = &mut w.watches[k];
-    let (Some(off), Some(on)) = (friction(watch.off_entity), friction(watch.on_entity)) else {
+    let Some(on) = friction(watch.on_entity) else {
         return;
     };
     let flare = match watch.direction {
@@ -245,9 +241,6 @@ pub fn watch_shifts(
         ShiftDirection::Down => wt - watch.ratio_to * wo,
     };
     watch.flare = watch.flare.max(flare);
-    if off.locked() {
-        watch.tieup = watch.tieup.max(-watch.sign_off * off.torque_Nm);
-    }
     if watch.direction == ShiftDirection::Down && watch.mismatch.is_none() {
         if on.locked() {
             // Locked without having slipped under load: the slip it locked from.
@@ -262,42 +255,37 @@ pub fn watch_shifts(
 }
 
 /// Every shift of a finished run, measured: `None` when the run had no [`ShiftQualityMonitor`].
+/// The phases, their times, jerk and on-coming energy, the tie-up and whether the shift completed
+/// are the core's ([`ShiftState::shifts`], as in `summary.json`'s `shifts`); the monitor adds the
+/// off-going energy, the flare against its own input member, the speed mismatch of a downshift
+/// and the energy residual over the shift.
 pub fn shifts_of(run: &RunResult) -> Option<Vec<ShiftQuality>> {
     let watch = run.world.get_resource::<ShiftWatch>()?;
     let state = run.shift.as_ref()?;
     let mut out = Vec::new();
-    for w in &watch.watches {
+    // The monitor starts a watch at every command, as the core starts a record.
+    for (w, record) in watch.watches.iter().zip(&state.shifts) {
         let mut phases = Vec::new();
-        let mut completed = false;
-        for iv in state
-            .intervals
-            .iter()
-            .filter(|i| i.start_s >= w.commanded_s)
-        {
-            if matches!(iv.name.as_str(), "fill" | "torque_phase" | "inertia_phase") {
-                let e0 = state.energies_at(iv.start_s);
-                let e1 = state.energies_at(iv.end_s);
-                let (on_j, off_j) = match (e0, e1) {
-                    (Some(a), Some(b)) => (
-                        b[w.on.index()] - a[w.on.index()],
-                        b[w.off.index()] - a[w.off.index()],
-                    ),
-                    _ => (f64::NAN, f64::NAN),
-                };
-                phases.push(PhaseQuality {
-                    name: iv.name.clone(),
-                    duration_s: iv.end_s - iv.start_s,
-                    jerk_m2_s5: run
-                        .quality
-                        .jerk_integral(iv.start_s, iv.end_s)
-                        .unwrap_or(f64::NAN),
-                    on_coming_j: on_j,
-                    off_going_j: off_j,
-                });
-            } else {
-                completed = !phases.is_empty();
-                break;
-            }
+        for iv in state.phases_of(record) {
+            let e0 = state.energies_at(iv.start_s);
+            let e1 = state.energies_at(iv.end_s);
+            let (on_j, off_j) = match (e0, e1) {
+                (Some(a), Some(b)) => (
+                    b[w.on.index()] - a[w.on.index()],
+                    b[w.off.index()] - a[w.off.index()],
+                ),
+                _ => (f64::NAN, f64::NAN),
+            };
+            phases.push(PhaseQuality {
+                name: iv.name.clone(),
+                duration_s: iv.end_s - iv.start_s,
+                jerk_m2_s5: run
+                    .quality
+                    .jerk_integral(iv.start_s, iv.end_s)
+                    .unwrap_or(f64::NAN),
+                on_coming_j: on_j,
+                off_going_j: off_j,
+            });
         }
         let start = w.start_balance;
         let end = w
@@ -313,10 +301,10 @@ pub fn shifts_of(run: &RunResult) -> Option<Vec<ShiftQuality>> {
             commanded_s: w.commanded_s,
             phases,
             flare_rad_s: w.flare,
-            tieup_nm: w.tieup,
+            tieup_nm: record.tieup_Nm.unwrap_or(0.0),
             mismatch_rad_s: w.mismatch,
             energy_residual,
-            completed: completed && w.ended_s.is_some(),
+            completed: record.ended_s.is_some() && w.ended_s.is_some(),
         });
     }
     Some(out)

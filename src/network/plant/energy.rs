@@ -3,21 +3,38 @@
 
 use super::Plant;
 
-/// Energy bookkeeping of a run so far, J.
+/// Energy bookkeeping of a run so far, J. In `summary.json` (`energy_balance`) the names carry
+/// the unit as the SI symbol (`source_work_J`), and `losses_J` is an object of part name to J, in
+/// the network's order.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct EnergyBalance {
     /// Work brought in by engines and sources.
+    #[serde(rename = "source_work_J")]
     pub source_work_j: f64,
     /// Kinetic energy now minus at the start.
+    #[serde(rename = "kinetic_change_J")]
     pub kinetic_change_j: f64,
     /// Stored (spring, potential) energy now minus at the start.
+    #[serde(rename = "stored_change_J")]
     pub stored_change_j: f64,
-    /// Dissipated energy per part name (including `lock_projection`).
+    /// Dissipated energy per part name (including `lock_projection`), in the network's order.
+    #[serde(rename = "losses_J", serialize_with = "as_object")]
     pub losses_j: Vec<(String, f64)>,
     /// source − (kinetic change + stored change + losses).
+    #[serde(rename = "residual_J")]
     pub residual_j: f64,
     /// |residual| divided by the largest of the source work and the initial kinetic energy.
     pub relative_residual: f64,
+}
+
+/// Pairs of name and value as one JSON object, in their order.
+fn as_object<S: serde::Serializer>(pairs: &[(String, f64)], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = s.serialize_map(Some(pairs.len()))?;
+    for (name, value) in pairs {
+        map.serialize_entry(name, value)?;
+    }
+    map.end()
 }
 
 /// What the balance needs besides the quadratures, J.

@@ -289,3 +289,57 @@ fn compare_scores_the_shift_it_is_told() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--shift 7"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_sweep_scores_the_shift_its_spec_names() {
+    let dir = scratch("sweep_shift");
+    let launch = scene("scenes/jeep_wj_545rfe.ron");
+    let (summary, _) = run(&launch, &dir.join("run"), false);
+    let spec = dir.join("spec.ron");
+    // One case, the scene as it is (its own vehicle mass), scored on its third shift.
+    let mass = 1950.0;
+    std::fs::write(
+        &spec,
+        format!(
+            r#"(shift: 2, parameters: [(path: "bodies[vehicle].mass_kg", values: List([{mass:?}]))])"#
+        ),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(&launch).unwrap();
+    assert!(
+        text.contains("mass_kg: 1950)"),
+        "the scene's own mass, so the case is the run above"
+    );
+    let out = dir.join("sweep");
+    shiftlab(&[
+        "sweep",
+        &launch,
+        "--spec",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--jobs",
+        "1",
+    ]);
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let value = |name: &str| -> f64 {
+        row[header.iter().position(|h| *h == name).unwrap()]
+            .parse()
+            .unwrap()
+    };
+    let third = &summary["shifts"][2];
+    assert_eq!(value("command_s"), third["command_s"].as_f64().unwrap());
+    let ip = third["phases"]["inertia_phase"]["jerk_integral_m2_s5"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (value("jerk_ip_m2_s5") - ip).abs() <= 1e-9 * ip,
+        "{} against {ip}",
+        value("jerk_ip_m2_s5")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -144,7 +144,7 @@ fn run_case_with(
             }
             None => app.summary(&scene, &result),
         };
-        summary.score_shift(spec.shift);
+        summary.score_shift(spec.shift.map_or(0, |n| n.saturating_sub(1)));
         Ok((Figures::from_summary(&summary), result.error))
     })
 }

@@ -28,12 +28,12 @@ pub struct SweepSpec {
     /// Keep each case's trace.csv under `DIR/cases/<id>/` (off: sweeps keep only figures).
     #[serde(default)]
     pub keep_traces: bool,
-    /// Which shift of each case the figures (and so the objective) score: its position among
-    /// the shifts the case makes, from 0, as in the `shifts` of its `summary.json`
-    /// (`shift: 2` is the third shift of a multi-shift launch). A case that does not make that
-    /// shift has NaN figures. Default 0, the first shift.
+    /// Which shift of each case the figures (and so the objective) score, numbered from 1 in
+    /// the order the case makes them, as `number` in the `shifts` of its `summary.json` and in
+    /// its `shift_<n>.png` (`shift: 3` is the third shift of a multi-shift launch). A case that
+    /// does not make that shift has NaN figures. Default: the first.
     #[serde(default)]
-    pub shift: usize,
+    pub shift: Option<usize>,
 }
 
 /// How the cases of a sweep are drawn.
@@ -207,6 +207,9 @@ impl SweepSpec {
             if !s.value.is_finite() {
                 return Err(format!("set {}: the value must be finite", s.path));
             }
+        }
+        if self.shift == Some(0) {
+            return Err("shift: shifts are numbered from 1".into());
         }
         if let Some(o) = &self.objective {
             let positive = |v: f64| v.is_finite() && v > 0.0;

@@ -101,10 +101,11 @@ enum Command {
         /// Skip the PNG plots.
         #[arg(long)]
         no_plots: bool,
-        /// Which shift of each run to compare: its position among the run's shifts, from 0, as
-        /// in the `shifts` of summary.json (a multi-shift launch's third shift is `--shift 2`).
-        #[arg(long, default_value_t = 0, value_name = "N")]
-        shift: usize,
+        /// Which shift of each run to compare, numbered from 1 in command order, as `number` in
+        /// the `shifts` of summary.json and in `shift_<N>.png` (a multi-shift launch's third
+        /// shift is `--shift 3`).
+        #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        shift: u64,
     },
     /// Load and validate a scene without simulating it; non-zero exit on a bad scene.
     Check {
@@ -545,7 +546,7 @@ fn compare(
     out: Option<PathBuf>,
     labels: Option<Vec<String>>,
     no_plots: bool,
-    shift: usize,
+    shift: u64,
 ) -> ExitCode {
     use crate::output::compare;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("compare"));
@@ -572,9 +573,9 @@ fn compare(
             return ExitCode::FAILURE;
         }
         let mut summary = app.summary(&scene, &result);
-        if !summary.score_shift(shift) {
+        if !summary.score_shift(shift as usize - 1) {
             eprintln!(
-                "error: {}: --shift {shift}: the run makes {} shift{} (numbered from 0)",
+                "error: {}: --shift {shift}: the run makes {} shift{} (numbered from 1)",
                 path.display(),
                 summary.shifts.len(),
                 if summary.shifts.len() == 1 { "" } else { "s" }

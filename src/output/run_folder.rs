@@ -49,7 +49,7 @@ impl RunFolder {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::Unsupported,
                 "this shiftlab was built without Parquet: build it with the cargo feature \
-                 `parquet` (cargo build --release --features parquet)",
+                 `parquet` (cargo build --release --features parquet, at the repository root)",
             ));
         }
         let lock = OutputLock::acquire(dir)?;

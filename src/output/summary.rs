@@ -1,7 +1,7 @@
 //! `summary.json`: what a run was (its `run` block), its events and phase times, the figures of
 //! every shift (`shifts`) and the energy balance. Its layout is a contract that other tools read:
 //! [`FORMAT_VERSION`] names it, `schemas/summary.schema.json` describes it, and
-//! `docs/outputs.md` explains it.
+//! `docs/output_contract.md` explains it.
 //!
 //! Units: every name that carries a unit ends in it, written as its SI symbol in the case the
 //! symbol has (`_s`, `_J`, `_Nm`, `_Pa`, `_rad_s`, `_m_s2`, `_m2_s5`); a name without one is a
@@ -62,8 +62,9 @@ pub struct RunInfo {
 #[derive(Debug, Clone, Serialize)]
 #[allow(non_snake_case)] // contract fields carry their units
 pub struct ShiftSummary {
-    /// Position in the run's shifts, from 0 (what `compare --shift` and a sweep's `shift` name).
-    pub index: usize,
+    /// Number of the shift in the run, from 1 in command order: what `compare --shift N`, a
+    /// sweep spec's `shift: N` and the plot files `shift_<N>.png` name.
+    pub number: usize,
     /// Gear shifted from.
     pub from: String,
     /// Gear shifted to.
@@ -162,7 +163,7 @@ fn shift_summary(
         phases.insert("after_lock".into(), q);
     }
     ShiftSummary {
-        index,
+        number: index + 1,
         from: state.gear_name(r.from).to_string(),
         to: state.gear_name(r.to).to_string(),
         direction: r.direction,
@@ -223,8 +224,9 @@ impl Summary {
         summary
     }
 
-    /// Makes shift `index` (from 0, in the run's order) the one [`Summary::phases`] and the
-    /// figures read from it score; false (and `phases` empty) if the run has no such shift.
+    /// Makes the shift at `index` of [`Summary::shifts`] (from 0: shift number `index + 1`)
+    /// the one [`Summary::phases`] and the figures read from it score; false (and `phases`
+    /// empty) if the run has no such shift.
     pub fn score_shift(&mut self, index: usize) -> bool {
         self.scored_shift = index;
         match self.shifts.get(index) {
@@ -257,7 +259,7 @@ impl Summary {
         for shift in &self.shifts {
             s += &format!(
                 "\n  shift {} {}->{} at {:.3} s:",
-                shift.index, shift.from, shift.to, shift.command_s
+                shift.number, shift.from, shift.to, shift.command_s
             );
             let mut parts = Vec::new();
             for name in ["torque_phase", "inertia_phase"] {

@@ -113,7 +113,7 @@ fn summaries_of_real_runs_follow_the_schema_and_list_every_shift() {
         let in_trace = shifts_in_trace(&out.join("trace.csv"));
         assert_eq!(in_trace.len(), count, "{file}: the trace's phases");
         for (i, (s, (from, to))) in shifts.iter().zip(&in_trace).enumerate() {
-            assert_eq!(s["index"], i, "{file}");
+            assert_eq!(s["number"], i + 1, "{file}");
             assert_eq!(s["from"], from.as_str(), "{file} shift {i}");
             assert_eq!(s["to"].as_str(), to.as_deref(), "{file} shift {i}");
             assert_eq!(s["completed"], true, "{file} shift {i}");
@@ -256,7 +256,7 @@ fn compare_scores_the_shift_it_is_told() {
         out.to_str().unwrap(),
         "--no-plots",
         "--shift",
-        "2",
+        "3",
     ]);
     let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -267,18 +267,20 @@ fn compare_scores_the_shift_it_is_told() {
         .map(|l| l.split(',').collect::<Vec<_>>())
         .find(|r| r[col("phase")] == "inertia_phase" && r[col("scene")] == "jeep_wj_545rfe")
         .expect("the baseline's inertia phase row");
+    // Shift 3 is the third in the summary's list.
+    assert_eq!(summary_a["shifts"][2]["number"], 3);
     let expected = summary_a["shifts"][2]["phases"]["inertia_phase"]["jerk_integral_m2_s5"]
         .as_f64()
         .unwrap();
     let written: f64 = row[col("jerk_m2_s5")].parse().unwrap();
     assert!(
         (written - expected).abs() <= 1e-9 * expected.abs(),
-        "{written} against shift 2's {expected}"
+        "{written} against shift 3's {expected}"
     );
     let first = summary_a["shifts"][0]["phases"]["inertia_phase"]["jerk_integral_m2_s5"]
         .as_f64()
         .unwrap();
-    assert!((written - first).abs() > 1e-6, "shift 0's figure");
+    assert!((written - first).abs() > 1e-6, "shift 1's figure");
     // A shift the runs do not make is an error, not a table of NaN.
     let o = Command::new(env!("CARGO_BIN_EXE_shiftlab"))
         .args(["compare", &a, &b, "--no-plots", "--shift", "7", "--out"])
@@ -287,6 +289,13 @@ fn compare_scores_the_shift_it_is_told() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--shift 7"));
+    // Shifts are numbered from 1.
+    let o = Command::new(env!("CARGO_BIN_EXE_shiftlab"))
+        .args(["compare", &a, &b, "--no-plots", "--shift", "0", "--out"])
+        .arg(dir.join("cmp0"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "--shift 0 accepted");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -296,12 +305,13 @@ fn a_sweep_scores_the_shift_its_spec_names() {
     let launch = scene("scenes/jeep_wj_545rfe.ron");
     let (summary, _) = run(&launch, &dir.join("run"), false);
     let spec = dir.join("spec.ron");
-    // One case, the scene as it is (its own vehicle mass), scored on its third shift.
+    // One case, the scene as it is (its own vehicle mass), scored on its third shift
+    // (`shifts[2]`, number 3).
     let mass = 1950.0;
     std::fs::write(
         &spec,
         format!(
-            r#"(shift: 2, parameters: [(path: "bodies[vehicle].mass_kg", values: List([{mass:?}]))])"#
+            r#"(shift: 3, parameters: [(path: "bodies[vehicle].mass_kg", values: List([{mass:?}]))])"#
         ),
     )
     .unwrap();
@@ -341,5 +351,25 @@ fn a_sweep_scores_the_shift_its_spec_names() {
         "{} against {ip}",
         value("jerk_ip_m2_s5")
     );
+    // Shifts are numbered from 1: a spec's `shift: 0` is refused.
+    std::fs::write(
+        &spec,
+        r#"(shift: 0, parameters: [(path: "bodies[vehicle].mass_kg", values: List([1950.0]))])"#,
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shiftlab"))
+        .args([
+            "sweep",
+            &launch,
+            "--spec",
+            spec.to_str().unwrap(),
+            "--no-plots",
+            "--out",
+        ])
+        .arg(dir.join("sweep0"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "shift: 0 accepted");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("numbered from 1"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -6,10 +6,11 @@
 use super::commands::{ChannelCommand, Command};
 use super::readouts::*;
 use super::resources::*;
+use crate::network::FrictionMode;
 use crate::network::MemberId;
 use crate::network::Plant;
 use crate::record::{Column, ColumnBlock, Recording};
-use crate::shift::control::{CommandProfiles, PartEntities};
+use crate::shift::control::CommandProfiles;
 use crate::shift::phase::ActiveShift;
 use crate::shift::{ShiftCommand, ShiftDirection, ShiftPlan, ShiftState};
 use bevy_ecs::prelude::*;
@@ -131,6 +132,10 @@ pub struct PlantReadings {
     pub(crate) friction_start: usize,
     /// The core's trace columns.
     pub(crate) columns: CoreColumns,
+    /// What the measurement of every shift reads, in a world with a transmission.
+    pub(crate) measure: Option<ShiftMeasurePlan>,
+    /// The friction elements' modes, kept while `measure` is set.
+    pub(crate) modes: Vec<FrictionMode>,
 }
 
 impl PlantReadings {
@@ -204,7 +209,7 @@ pub(crate) fn update_readouts(
         readings.inputs.extend_from_slice(probe.inputs());
         readings.accel.clear();
         readings.accel.extend_from_slice(probe.accelerations());
-        if readings.rows {
+        if readings.rows || readings.measure.is_some() {
             readings.speeds.clear();
             readings.speeds.extend_from_slice(probe.plant_speeds());
         }
@@ -231,6 +236,10 @@ pub(crate) fn update_readouts(
         sensors.throttle = readings.commands[io.throttle.0];
     }
     let modes = plant.modes();
+    if readings.measure.is_some() {
+        readings.modes.clear();
+        readings.modes.extend_from_slice(modes);
+    }
     let speeds = plant.speeds();
     let r = &*readings;
     parts
@@ -323,10 +332,17 @@ fn sample_quality(
 pub fn measure_and_record(
     mut recording: ResMut<Recording>,
     mut readings: ResMut<PlantReadings>,
-    state: Option<Res<ShiftState>>,
+    mut state: Option<ResMut<ShiftState>>,
     mut meter: ResMut<crate::metrics::QualityMeter>,
     mut seen: Local<usize>,
 ) {
+    // The shift in progress is measured here rather than by a system of its own: a system's
+    // parameters cost their fetch every tick, shift or none (about 400 instructions a tick).
+    if let Some(state) = state.as_deref_mut()
+        && state.active.is_some()
+    {
+        measure_shift(state, &readings);
+    }
     sample_quality(&readings, state.as_deref(), &mut meter, &mut seen);
     if !recording.tick_due() {
         return;
@@ -370,9 +386,9 @@ pub(crate) fn record_row(rec: &mut Recording, readings: &mut PlantReadings, phas
     rec.take_row(phase);
 }
 
-/// What the core's measurement of every shift reads (a resource of a world with a
-/// transmission): see [`measure_shift`].
-#[derive(Resource, Debug)]
+/// What the core's measurement of every shift reads (held by [`PlantReadings`] in a world with
+/// a transmission): see [`measure_shift`].
+#[derive(Debug)]
 pub struct ShiftMeasurePlan {
     /// The input (turbine sensor) and output members, when the scene has a turbine sensor.
     pub(crate) input_output: Option<(MemberId, MemberId)>,
@@ -383,27 +399,16 @@ pub struct ShiftMeasurePlan {
     pub(crate) one_way: Vec<bool>,
 }
 
-/// Measures the shift in progress at the end of the tick: its flare and its tie-up (see
-/// [`crate::shift::ShiftRecord`]).
-pub fn measure_shift(
-    mut state: ResMut<ShiftState>,
-    plan: Res<ShiftMeasurePlan>,
-    parts: Res<PartEntities>,
-    readouts: Query<&Readout>,
-) {
-    if state.active.is_none() {
+/// Measures the shift in progress at the end of the tick from the plant's readings: its flare
+/// and its tie-up (see [`crate::shift::ShiftRecord`]).
+fn measure_shift(state: &mut ShiftState, readings: &PlantReadings) {
+    let Some(plan) = &readings.measure else {
         return;
-    }
+    };
     let Some(record) = state.shifts.last_mut() else {
         return;
     };
-    let speed = |m: MemberId| {
-        readouts
-            .get(parts.member(m))
-            .ok()
-            .and_then(Readout::member)
-            .map_or(f64::NAN, |r| r.speed)
-    };
+    let speed = |m: MemberId| readings.speeds.get(m.index()).copied().unwrap_or(f64::NAN);
     if let (Some((input, output)), Some(Some((from, to)))) =
         (plan.input_output, plan.ratios.get(record.plan))
     {
@@ -414,17 +419,15 @@ pub fn measure_shift(
         let flare = speed(input) - ratio * speed(output);
         record.flare_rad_s = Some(record.flare_rad_s.unwrap_or(0.0).max(flare));
     }
-    let one_way = plan.one_way.get(record.off_going.index()) != Some(&false);
-    let off = readouts
-        .get(parts.friction(record.off_going))
-        .ok()
-        .and_then(Readout::friction);
-    if let (false, Some(off)) = (one_way, off) {
+    let off = record.off_going.index();
+    let one_way = plan.one_way.get(off) != Some(&false);
+    let torque = readings.outputs.get(readings.friction_start + 2 * off);
+    if let (false, Some(&torque), Some(&mode)) = (one_way, torque, readings.modes.get(off)) {
         let sign = *record
             .off_going_sign
-            .get_or_insert(if off.torque_Nm >= 0.0 { 1.0 } else { -1.0 });
-        let against = if off.locked() {
-            -sign * off.torque_Nm
+            .get_or_insert(if torque >= 0.0 { 1.0 } else { -1.0 });
+        let against = if mode == FrictionMode::Locked {
+            -sign * torque
         } else {
             0.0
         };

@@ -200,6 +200,8 @@ impl Simulation {
             force_starts,
             friction_start,
             columns,
+            measure: measure_plan,
+            modes: Vec::new(),
         });
         world.insert_resource(crate::metrics::QualityMeter::default());
         world.insert_resource(Clock {
@@ -237,15 +239,7 @@ impl Simulation {
         // Systems for what a scene may lack are added only when it has it (cheaper per tick than
         // a run condition that says no 6000 times).
         if world.contains_resource::<ShiftState>() {
-            schedule.add_systems((
-                systems::shift_schedule.in_set(TickSet::ShiftLogic),
-                systems::measure_shift
-                    .in_set(TickSet::Record)
-                    .before(systems::measure_and_record),
-            ));
-        }
-        if let Some(plan) = measure_plan {
-            world.insert_resource(plan);
+            schedule.add_systems(systems::shift_schedule.in_set(TickSet::ShiftLogic));
         }
         // Every control use spawns on its entity; each kind used adds its systems once.
         let mut kinds_added: Vec<&'static str> = Vec::new();

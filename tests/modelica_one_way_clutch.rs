@@ -4,9 +4,14 @@
 //! one, holds while engaged, and overruns when the torque reverses with the clutch open.
 //! Tolerances: speeds within 1e-4 of the largest |w|, every lock and release within 1e-5 s.
 
+mod support {
+    pub mod reference_csv;
+}
+
 use shiftlab::network::PlantEventKind;
 use shiftlab::sim::{RunResult, Simulation};
 use std::path::Path;
+use support::reference_csv::{ReferenceCsv, at_event};
 
 /// A reference result: time, inertiaIn.w and inertiaOut.w per row (rows repeat at events).
 struct Reference {
@@ -17,27 +22,13 @@ struct Reference {
 }
 
 fn reference(text: &str) -> Reference {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|h| h.trim_matches('"'))
-        .collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (t, w_in, w_rel) = (col("time"), col("inertiaIn.w"), col("oneWayClutch.w_rel"));
-    let mut r = Reference {
-        time: vec![],
-        speeds: vec![],
-        w_rel: vec![],
-    };
-    for line in lines {
-        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        r.time.push(v[t]);
-        r.speeds.push([v[w_in], v[w_in] + v[w_rel]]);
-        r.w_rel.push(v[w_rel]);
+    let csv = ReferenceCsv::parse(text);
+    let (w_in, w_rel) = (csv.column("inertiaIn.w"), csv.column("oneWayClutch.w_rel"));
+    Reference {
+        time: csv.column("time"),
+        speeds: w_in.iter().zip(&w_rel).map(|(a, r)| [*a, a + r]).collect(),
+        w_rel,
     }
-    r
 }
 
 /// Where the reference's clutch is stuck: w_rel at zero (a locked w_rel stays within 1e-9 rad/s
@@ -109,9 +100,7 @@ fn check(scene: &str, csv: &str, expected_events: usize, grazes: &[f64]) {
     let tol = 1e-4 * max_w;
     let (mut compared, mut worst) = (0, (0.0f64, 0.0, 0));
     for (k, &tr) in r.time.iter().enumerate() {
-        let repeated =
-            (k > 0 && r.time[k - 1] == tr) || (k + 1 < r.time.len() && r.time[k + 1] == tr);
-        if repeated {
+        if at_event(&r.time, k) {
             continue;
         }
         let Some(i) = t.iter().position(|&x| (x - tr).abs() < 1e-9) else {

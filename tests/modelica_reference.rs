@@ -1,8 +1,13 @@
 //! The Modelica CoupledClutches example against the Modelica Association's reference result: the
 //! classic test of stick/slip mode switching (three clutches that lock and break loose in turn).
 
+mod support {
+    pub mod reference_csv;
+}
+
 use shiftlab::sim::Simulation;
 use std::path::Path;
+use support::reference_csv::{ReferenceCsv, at_event};
 
 struct Reference {
     time: Vec<f64>,
@@ -13,44 +18,26 @@ struct Reference {
 }
 
 fn reference() -> Reference {
-    let text = include_str!("data/CoupledClutches.csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|h| h.trim_matches('"'))
+    let csv = ReferenceCsv::parse(include_str!("data/CoupledClutches.csv"));
+    let w1 = csv.column("J1.w");
+    let rel = ["clutch1.w_rel", "clutch2.w_rel", "clutch3.w_rel"].map(|c| csv.column(c));
+    let mode = ["clutch1.mode", "clutch2.mode", "clutch3.mode"].map(|c| csv.column(c));
+    // J2 = J1 + w_rel1, J3 = J2 + w_rel2, J4 = J3 + w_rel3 (w_rel = flange_b − flange_a).
+    let speeds = (0..w1.len())
+        .map(|k| {
+            let j2 = w1[k] + rel[0][k];
+            let j3 = j2 + rel[1][k];
+            [w1[k], j2, j3, j3 + rel[2][k]]
+        })
         .collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (t, w1) = (col("time"), col("J1.w"));
-    let rel = [
-        col("clutch1.w_rel"),
-        col("clutch2.w_rel"),
-        col("clutch3.w_rel"),
-    ];
-    let mode = [
-        col("clutch1.mode"),
-        col("clutch2.mode"),
-        col("clutch3.mode"),
-    ];
-    let mut r = Reference {
-        time: vec![],
-        speeds: vec![],
-        modes: vec![],
-    };
-    for line in lines {
-        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        // J2 = J1 + w_rel1, J3 = J2 + w_rel2, J4 = J3 + w_rel3 (w_rel = flange_b − flange_a).
-        let j1 = v[w1];
-        let j2 = j1 + v[rel[0]];
-        let j3 = j2 + v[rel[1]];
-        let j4 = j3 + v[rel[2]];
-        r.time.push(v[t]);
-        r.speeds.push([j1, j2, j3, j4]);
-        r.modes
-            .push([v[mode[0]] as i32, v[mode[1]] as i32, v[mode[2]] as i32]);
+    let modes = (0..w1.len())
+        .map(|k| mode.each_ref().map(|m| m[k] as i32))
+        .collect();
+    Reference {
+        time: csv.column("time"),
+        speeds,
+        modes,
     }
-    r
 }
 
 fn run() -> shiftlab::sim::RunResult {
@@ -81,9 +68,7 @@ fn speeds_follow_the_reference() {
     let mut worst = (0.0f64, 0.0, 0);
     for (k, &tr) in r.time.iter().enumerate() {
         // Rows repeat at events (left and right limits); compare only plain grid rows.
-        let repeated =
-            (k > 0 && r.time[k - 1] == tr) || (k + 1 < r.time.len() && r.time[k + 1] == tr);
-        if repeated || tr > 1.5 {
+        if at_event(&r.time, k) || tr > 1.5 {
             continue;
         }
         let Some(i) = t.iter().position(|&x| (x - tr).abs() < 1e-9) else {

@@ -7,6 +7,15 @@ use shiftlab::batch::{SweepOptions, SweepSpec, merge, run_sweep};
 use shiftlab::scene::Scene;
 use std::path::{Path, PathBuf};
 
+/// [`run_sweep`] with the core composition.
+fn sweep(
+    base: &Scene,
+    spec: &SweepSpec,
+    opts: &SweepOptions,
+) -> std::io::Result<shiftlab::batch::SweepReport> {
+    run_sweep(&shiftlab::App::new(), base, spec, opts)
+}
+
 fn scene() -> Scene {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_45rfe_1_2_closed_loop.ron");
@@ -49,21 +58,9 @@ const MASSES: &str = "1900.0, 2000.0, 2100.0, 2200.0";
 #[test]
 fn a_fresh_sweep_does_not_wipe_an_earlier_journal() {
     let dir = out("fresh");
-    run_sweep(
-        &shiftlab::App::new(),
-        &scene(),
-        &spec(MASSES),
-        &options(&dir, (0, 1), false),
-    )
-    .unwrap();
+    sweep(&scene(), &spec(MASSES), &options(&dir, (0, 1), false)).unwrap();
     let journal = std::fs::read_to_string(journal_path(&dir)).unwrap();
-    let e = run_sweep(
-        &shiftlab::App::new(),
-        &scene(),
-        &spec("1.0, 2.0"),
-        &options(&dir, (0, 1), false),
-    )
-    .unwrap_err();
+    let e = sweep(&scene(), &spec("1.0, 2.0"), &options(&dir, (0, 1), false)).unwrap_err();
     assert!(e.to_string().contains("earlier sweep (4 cases)"), "{e}");
     assert!(e.to_string().contains("--resume"), "{e}");
     assert_eq!(
@@ -76,22 +73,10 @@ fn a_fresh_sweep_does_not_wipe_an_earlier_journal() {
 fn resume_continues_only_the_same_scene_spec_and_shard() {
     let dir = out("resume");
     let (base, spec) = (scene(), spec(MASSES));
-    run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&dir, (0, 2), false),
-    )
-    .unwrap();
+    sweep(&base, &spec, &options(&dir, (0, 2), false)).unwrap();
     let journal = std::fs::read_to_string(journal_path(&dir)).unwrap();
     let refused = |base: &Scene, spec: &SweepSpec, shard, says: &str| {
-        let e = run_sweep(
-            &shiftlab::App::new(),
-            base,
-            spec,
-            &options(&dir, shard, true),
-        )
-        .unwrap_err();
+        let e = sweep(base, spec, &options(&dir, shard, true)).unwrap_err();
         assert!(e.to_string().contains(says), "{e}");
         assert_eq!(
             std::fs::read_to_string(journal_path(&dir)).unwrap(),
@@ -113,13 +98,7 @@ fn resume_continues_only_the_same_scene_spec_and_shard() {
     refused(&base, &spec, (0, 2), "cannot be continued");
     // The same sweep resumes.
     std::fs::write(dir.join("sweep.json"), identity).unwrap();
-    let report = run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&dir, (0, 2), true),
-    )
-    .unwrap();
+    let report = sweep(&base, &spec, &options(&dir, (0, 2), true)).unwrap();
     assert_eq!((report.ran, report.finished), (0, 2));
 }
 
@@ -134,13 +113,7 @@ fn merge_takes_only_a_complete_finished_shard_set_of_one_sweep() {
     let shards: Vec<PathBuf> = (0..3)
         .map(|i| {
             let dir = out(&format!("shard{i}"));
-            run_sweep(
-                &shiftlab::App::new(),
-                &base,
-                &spec,
-                &options(&dir, (i, 3), false),
-            )
-            .unwrap();
+            sweep(&base, &spec, &options(&dir, (i, 3), false)).unwrap();
             dir
         })
         .collect();
@@ -158,13 +131,7 @@ fn merge_takes_only_a_complete_finished_shard_set_of_one_sweep() {
     let mut other = base.clone();
     other.road.grade_rad = 0.05;
     let foreign = out("foreign");
-    run_sweep(
-        &shiftlab::App::new(),
-        &other,
-        &spec,
-        &options(&foreign, (2, 3), false),
-    )
-    .unwrap();
+    sweep(&other, &spec, &options(&foreign, (2, 3), false)).unwrap();
     refused(
         &[shards[0].clone(), shards[1].clone(), foreign],
         "another sweep",

@@ -8,6 +8,15 @@ use shiftlab::batch::{GainTable, Status, SweepOptions, SweepSpec, best_per_load_
 use shiftlab::scene::Scene;
 use std::path::{Path, PathBuf};
 
+/// [`run_sweep`] with the core composition.
+fn sweep(
+    base: &Scene,
+    spec: &SweepSpec,
+    opts: &SweepOptions,
+) -> std::io::Result<shiftlab::batch::SweepReport> {
+    run_sweep(&shiftlab::App::new(), base, spec, opts)
+}
+
 fn scene() -> Scene {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_45rfe_1_2_closed_loop.ron");
@@ -84,22 +93,10 @@ fn same_seed_same_cases_and_shards_partition_them() {
 fn merged_shards_equal_the_unsharded_run_for_any_jobs() {
     let (base, spec) = (scene(), spec(SPEC));
     let whole = out("whole");
-    let report = run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&whole, 2, (0, 1), false),
-    )
-    .unwrap();
+    let report = sweep(&base, &spec, &options(&whole, 2, (0, 1), false)).unwrap();
     assert_eq!((report.cases, report.ran, report.failed), (6, 6, 0));
     let single = out("single");
-    run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&single, 1, (0, 1), false),
-    )
-    .unwrap();
+    sweep(&base, &spec, &options(&single, 1, (0, 1), false)).unwrap();
     assert_eq!(
         results(&whole),
         results(&single),
@@ -108,13 +105,7 @@ fn merged_shards_equal_the_unsharded_run_for_any_jobs() {
     let shards: Vec<PathBuf> = (0..3)
         .map(|i| {
             let dir = out(&format!("shard{i}"));
-            let r = run_sweep(
-                &shiftlab::App::new(),
-                &base,
-                &spec,
-                &options(&dir, 1, (i, 3), false),
-            )
-            .unwrap();
+            let r = sweep(&base, &spec, &options(&dir, 1, (i, 3), false)).unwrap();
             assert_eq!(r.cases, 2);
             dir
         })
@@ -132,13 +123,7 @@ fn merged_shards_equal_the_unsharded_run_for_any_jobs() {
 fn a_resumed_sweep_repeats_no_finished_case_and_loses_none() {
     let (base, spec) = (scene(), spec(SPEC));
     let reference = out("reference");
-    run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&reference, 2, (0, 1), false),
-    )
-    .unwrap();
+    sweep(&base, &spec, &options(&reference, 2, (0, 1), false)).unwrap();
     // An interrupted sweep: its identity (sweep.json, written before any case), three cases in
     // the journal, the last line cut off mid-write (a kill -9), no results.csv yet.
     let dir = out("interrupted");
@@ -150,25 +135,13 @@ fn a_resumed_sweep_repeats_no_finished_case_and_loses_none() {
     partial.push('\n');
     partial.push_str(&lines[3][..lines[3].len() / 2]);
     std::fs::write(journal_path(&dir), partial).unwrap();
-    let report = run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&dir, 2, (0, 1), true),
-    )
-    .unwrap();
+    let report = sweep(&base, &spec, &options(&dir, 2, (0, 1), true)).unwrap();
     assert_eq!(report.ran, 3, "only the three unfinished cases run");
     assert_eq!(report.finished, 6);
     assert!(!report.interrupted);
     assert_eq!(results(&dir), results(&reference));
     // Resuming a finished sweep runs nothing.
-    let again = run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&dir, 2, (0, 1), true),
-    )
-    .unwrap();
+    let again = sweep(&base, &spec, &options(&dir, 2, (0, 1), true)).unwrap();
     assert_eq!(again.ran, 0);
     assert_eq!(results(&dir), results(&reference));
 }
@@ -180,17 +153,11 @@ fn a_stopped_sweep_keeps_what_finished() {
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
     let mut opts = options(&dir, 1, (0, 1), false);
     opts.stop = Some(stop);
-    let report = run_sweep(&shiftlab::App::new(), &base, &spec, &opts).unwrap();
+    let report = sweep(&base, &spec, &opts).unwrap();
     assert!(report.interrupted);
     assert_eq!(report.ran, 0);
     assert_eq!(results(&dir).lines().count(), 1, "a header and no rows");
-    let report = run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&dir, 2, (0, 1), true),
-    )
-    .unwrap();
+    let report = sweep(&base, &spec, &options(&dir, 2, (0, 1), true)).unwrap();
     assert_eq!((report.ran, report.finished), (6, 6));
 }
 
@@ -202,13 +169,7 @@ fn a_failing_case_is_recorded_and_the_sweep_completes() {
             parameters: [(path: "bodies[vehicle].mass_kg", values: List([2100.0, -50.0, 2300.0]))])"#,
     );
     let dir = out("failing");
-    let report = run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&dir, 2, (0, 1), false),
-    )
-    .unwrap();
+    let report = sweep(&base, &spec, &options(&dir, 2, (0, 1), false)).unwrap();
     assert_eq!((report.cases, report.failed), (3, 1));
     let rows = shiftlab::batch::results::read_journal(&journal_path(&dir));
     assert_eq!(
@@ -233,13 +194,7 @@ fn a_failing_case_is_recorded_and_the_sweep_completes() {
 fn a_misspelt_path_stops_the_sweep_before_it_starts() {
     let spec = spec(r#"(parameters: [(path: "bodies[vehicle].mass_kgg", values: List([1.0]))])"#);
     let dir = out("misspelt");
-    let err = run_sweep(
-        &shiftlab::App::new(),
-        &scene(),
-        &spec,
-        &options(&dir, 1, (0, 1), false),
-    )
-    .unwrap_err();
+    let err = sweep(&scene(), &spec, &options(&dir, 1, (0, 1), false)).unwrap_err();
     let message = err.to_string();
     assert!(
         message.contains("mass_kgg") && message.contains("mass_kg"),
@@ -258,13 +213,7 @@ fn the_best_case_per_load_case_minimises_the_objective() {
             objective: (jerk_scale_m2_s5: 50.0, energy_scale_J: 27000.0))"#,
     );
     let dir = out("best");
-    run_sweep(
-        &shiftlab::App::new(),
-        &base,
-        &spec,
-        &options(&dir, 2, (0, 1), false),
-    )
-    .unwrap();
+    sweep(&base, &spec, &options(&dir, 2, (0, 1), false)).unwrap();
     let rows = shiftlab::batch::results::read_journal(&journal_path(&dir));
     let objective = spec.objective.as_ref().unwrap();
     let best = best_per_load_case(&spec, objective, &rows);

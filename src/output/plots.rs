@@ -356,15 +356,11 @@ pub fn line_chart(
         series: series.to_vec(),
         y_range: None,
     }];
-    let written = draw_figure(
+    draw_required(
         path,
         &FigureSpec::new(title, x_label, &panels, shaded),
         None,
-    )?;
-    if written.is_empty() {
-        return Err(no_data(path));
-    }
-    Ok(written)
+    )
 }
 
 /// Draws a figure of stacked panels sharing one x axis into the PNG file `path` and its SVG
@@ -384,11 +380,7 @@ pub fn panel_chart(
             y_range: None,
         })
         .collect();
-    let written = draw_figure(path, &FigureSpec::new(title, x_label, &panels, &[]), None)?;
-    if written.is_empty() {
-        return Err(no_data(path));
-    }
-    Ok(written)
+    draw_required(path, &FigureSpec::new(title, x_label, &panels, &[]), None)
 }
 
 /// Draws one chart over the fixed ranges `x_range` and `y_range` into the PNG file `path` and
@@ -425,15 +417,23 @@ pub fn framed_chart(
         y_range: Some(y_range),
     }];
     let spec = FigureSpec::new(title, x_label, &panels, &[]);
-    let written = draw_figure(path, &spec, Some(widen(x_range)))?;
-    if written.is_empty() {
-        return Err(no_data(path));
-    }
-    Ok(written)
+    draw_required(path, &spec, Some(widen(x_range)))
 }
 
-fn no_data(path: &Path) -> PlotError {
-    PlotError(format!("{}: no finite data points to plot", path.display()))
+/// [`draw_figure`] for a figure that must be drawn: no finite point to plot is an error.
+fn draw_required(
+    path: &Path,
+    spec: &FigureSpec,
+    window: Option<(f64, f64)>,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let written = draw_figure(path, spec, window)?;
+    if written.is_empty() {
+        return Err(PlotError(format!(
+            "{}: no finite data points to plot",
+            path.display()
+        )));
+    }
+    Ok(written)
 }
 
 /// One chart of a figure; figures with several panels stack them vertically over the same x range.

@@ -1,20 +1,11 @@
 //! The command line where a result cannot be trusted or data could be lost: exit codes, output
 //! folders, temporary files. Each test runs the `shiftlab` binary as a user would.
 
-use std::path::{Path, PathBuf};
+mod support;
+use support::{root, scratch};
+
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// An empty scratch folder of this test process.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_cli_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn shiftlab(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_shiftlab"))

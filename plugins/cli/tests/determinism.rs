@@ -1,20 +1,11 @@
 //! Determinism: the same scene (and seed) gives a bit-identical trace and summary on every run,
 //! and a sweep's per-case traces and results do not depend on `--jobs`.
 
-use std::path::{Path, PathBuf};
+mod support;
+use support::{root, scratch};
+
+use std::path::Path;
 use std::process::Command;
-
-/// The repository's root (this crate sits in `plugins/cli`).
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_det_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn shiftlab(args: &[&std::ffi::OsStr]) {
     let out = Command::new(env!("CARGO_BIN_EXE_shiftlab"))

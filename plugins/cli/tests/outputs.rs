@@ -3,20 +3,12 @@
 //! against the trace's own phase column, the headline's line per shift, `compare --shift`, and a
 //! rerun into a folder that holds another scene's results.
 
+mod support;
+use support::{root, scratch};
+
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_outputs_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn shiftlab(args: &[&str]) -> Output {
     let out = Command::new(env!("CARGO_BIN_EXE_shiftlab"))

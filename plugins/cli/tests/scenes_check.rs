@@ -3,14 +3,12 @@
 //! non-zero with `file:line:column` on a bad one; `shiftlab run` on every plugin scene writes its
 //! trace, summary and plots.
 
+mod support;
+use support::root;
+
 use shiftlab::sim::Simulation;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-/// The repository's root (this crate sits in `plugins/cli`).
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 /// The `*.ron` files in `dir`, sorted.
 fn ron_files(dir: &Path) -> Vec<PathBuf> {

@@ -2,8 +2,11 @@
 //! changes none: the resumed results equal an uninterrupted run's, byte for byte, and every case
 //! the journal held before the kill is still there, unchanged.
 
+mod support;
+use support::scratch;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -18,13 +21,6 @@ const SPEC: &str = r#"(
         (path: "bodies[vehicle].mass_kg", values: Range(from: 1900.0, to: 2400.0, steps: 0)),
     ],
 )"#;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_kill_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn sweep(spec: &Path, out: &Path, jobs: usize, resume: bool) -> Command {
     let scene = Path::new(env!("CARGO_MANIFEST_DIR"))

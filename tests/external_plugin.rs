@@ -128,7 +128,7 @@ impl Control for SpeedHold {
 impl Attach for ResolvedHold {
     fn spawn(self: Box<Self>, ctx: &mut SpawnCtx<'_>) {
         let error = ctx.column("speed_hold_error_rad_s");
-        let member = ctx.parts().member(self.member);
+        let member = ctx.read_member(self.member);
         ctx.insert(Hold {
             member,
             torque: self.torque,

@@ -11,8 +11,7 @@ use crate::record::{Column, Recording};
 use crate::scene::error::{SceneError, Step};
 use crate::shift::ShiftState;
 use crate::shift::control::{
-    Attach, CommandProfiles, Control, OpenLoopProfile, PartEntities, ResolveCtx, SpawnCtx,
-    TorqueReading,
+    Attach, CommandProfiles, Control, OpenLoopProfile, ResolveCtx, SpawnCtx, TorqueReading,
 };
 use crate::sim::commands::ChannelCommand;
 use crate::sim::readouts::Readout;
@@ -110,10 +109,9 @@ impl Attach for Resolved {
             "throttle_reduction_command",
         ]
         .map(|suffix| ctx.column(format!("{}_{suffix}", r.clutch)));
-        let parts: &PartEntities = ctx.parts();
         let sensor = match r.sensor {
-            TorqueReading::Force { force, output } => (parts.force(force), Some(output)),
-            TorqueReading::Friction(f) => (parts.friction(f), None),
+            TorqueReading::Force { force, output } => (ctx.read_force(force), Some(output)),
+            TorqueReading::Friction(f) => (ctx.read_friction(f), None),
         };
         let control = TorqueSensorControl {
             controller: UpshiftController::new(r.spec, ctx.tick_s()),
@@ -121,7 +119,7 @@ impl Attach for Resolved {
             spark: r.spark,
             throttle: r.throttle,
             sensor,
-            on_coming: parts.friction(r.on_coming),
+            on_coming: ctx.read_friction(r.on_coming),
             columns,
         };
         ctx.insert((control, CommandProfiles(vec![r.fill])));

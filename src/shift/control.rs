@@ -20,6 +20,7 @@ use crate::scene::error::{SceneError, Step};
 use crate::scene::item::Item;
 use crate::scene::kinds::{Family, IntoSpec};
 use crate::scene::part::unknown;
+use crate::sim::{ForceReadout, FrictionReadout, MemberReadout, Readout};
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -344,6 +345,8 @@ pub struct PartEntities {
     pub(crate) members: Vec<Entity>,
     pub(crate) frictions: Vec<Entity>,
     pub(crate) forces: Vec<Entity>,
+    /// How many outputs each force element reports (the length of its readout).
+    pub(crate) force_outputs: Vec<usize>,
 }
 
 impl PartEntities {
@@ -358,6 +361,10 @@ impl PartEntities {
     /// A force element's entity.
     pub fn force(&self, id: ForceId) -> Entity {
         self.forces[id.index()]
+    }
+    /// The friction elements' ids, in network order.
+    pub fn friction_ids(&self) -> impl Iterator<Item = FrictionId> + use<> {
+        (0..self.frictions.len()).map(FrictionId::new)
     }
 }
 
@@ -388,9 +395,47 @@ impl SpawnCtx<'_> {
         self.world.resource_mut::<Recording>().column_named(name)
     }
 
-    /// The part entities.
+    /// The part entities (to look up; a part's [`Readout`] is kept only once a use asks for it
+    /// through [`SpawnCtx::read_member`], [`SpawnCtx::read_friction`] or
+    /// [`SpawnCtx::read_force`]).
     pub fn parts(&self) -> &PartEntities {
         self.world.resource::<PartEntities>()
+    }
+
+    /// The entity of member `id`, with its [`Readout`] kept current from now on.
+    pub fn read_member(&mut self, id: MemberId) -> Entity {
+        let e = self.parts().member(id);
+        self.keep_readout(e, || Readout::Member(id, MemberReadout::default()))
+    }
+
+    /// The entity of friction element `id`, with its [`Readout`] kept current from now on.
+    pub fn read_friction(&mut self, id: FrictionId) -> Entity {
+        let e = self.parts().friction(id);
+        self.keep_readout(e, || Readout::Friction(id, FrictionReadout::default()))
+    }
+
+    /// The entity of force element `id`, with its [`Readout`] kept current from now on.
+    pub fn read_force(&mut self, id: ForceId) -> Entity {
+        let parts = self.parts();
+        let (e, n) = (parts.force(id), parts.force_outputs[id.index()]);
+        self.keep_readout(e, || {
+            Readout::Force(
+                id,
+                ForceReadout {
+                    values: vec![0.0; n],
+                },
+            )
+        })
+    }
+
+    /// Gives `entity` a readout (if no use gave it one before): the plant step writes the
+    /// readouts of only these entities, so a part nobody reads costs nothing per tick.
+    fn keep_readout(&mut self, entity: Entity, readout: impl FnOnce() -> Readout) -> Entity {
+        let mut e = self.world.entity_mut(entity);
+        if !e.contains::<Readout>() {
+            e.insert(readout());
+        }
+        entity
     }
 
     /// The control tick, s.

@@ -1,11 +1,13 @@
 //! The plant's boundary in the ECS: every member, friction element and force element is an entity
-//! with its name, its typed id ([`PartHandle`]) and its [`Readout`], a component written after
-//! every plant step (and when the world is built). The channels' commands and values are in
-//! [`super::PlantReadings`], by channel id. Controllers read these, never the plant.
+//! with its name and its typed id ([`PartHandle`]). A part that some use reads carries a
+//! [`Readout`], a component written after every plant step (and when the world is built): a use
+//! asks for it when it spawns (`SpawnCtx::read_member`, `read_friction`, `read_force`), so a part
+//! nobody reads costs nothing per tick, and a part nobody asked for has no readout to go stale.
+//! The channels' commands and values are in [`super::PlantReadings`], by channel id. Controllers
+//! read these, never the plant.
 //!
-//! All part entities carry the same components, so they share one table and the plant step
-//! writes them in one pass over it; a readout's payload is typed by what the part is
-//! ([`MemberReadout`], [`FrictionReadout`], [`ForceReadout`], [`ChannelReadout`]).
+//! A readout's payload is typed by what the part is ([`MemberReadout`], [`FrictionReadout`],
+//! [`ForceReadout`]).
 
 use crate::network::{ForceId, FrictionId, FrictionMode, MemberId};
 use bevy_ecs::prelude::*;

@@ -398,9 +398,10 @@ fn first_row(world: &mut World) {
     }
 }
 
-/// Spawns an entity per member, friction element and force element, each with its name,
-/// its handle and its readout; returns the entities by id, where each force element's outputs
-/// start among the plant's outputs, and where the friction elements' start.
+/// Spawns an entity per member, friction element and force element, each with its name and
+/// its handle (a use that reads a part gives it a readout: [`SpawnCtx::read_member`]); returns
+/// the entities by id, where each force element's outputs start among the plant's outputs, and
+/// where the friction elements' start.
 fn spawn_parts(world: &mut World, plant: &Plant) -> (PartEntities, Vec<usize>, usize) {
     let net = plant.network();
     let mut parts = PartEntities::default();
@@ -410,7 +411,6 @@ fn spawn_parts(world: &mut World, plant: &Plant) -> (PartEntities, Vec<usize>, u
                 .spawn((
                     PartName(m.name.clone()),
                     PartHandle::Member(MemberId::new(i)),
-                    Readout::Member(MemberId::new(i), MemberReadout::default()),
                 ))
                 .id(),
         );
@@ -421,7 +421,6 @@ fn spawn_parts(world: &mut World, plant: &Plant) -> (PartEntities, Vec<usize>, u
                 .spawn((
                     PartName(f.name.clone()),
                     PartHandle::Friction(FrictionId::new(i)),
-                    Readout::Friction(FrictionId::new(i), FrictionReadout::default()),
                 ))
                 .id(),
         );
@@ -431,18 +430,13 @@ fn spawn_parts(world: &mut World, plant: &Plant) -> (PartEntities, Vec<usize>, u
     for (i, f) in net.forces().iter().enumerate() {
         let n = f.output_names().len();
         force_starts.push(start);
+        parts.force_outputs.push(n);
         start += n;
         parts.forces.push(
             world
                 .spawn((
                     PartName(f.name().to_string()),
                     PartHandle::Force(ForceId::new(i)),
-                    Readout::Force(
-                        ForceId::new(i),
-                        ForceReadout {
-                            values: vec![0.0; n],
-                        },
-                    ),
                 ))
                 .id(),
         );

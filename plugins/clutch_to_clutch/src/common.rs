@@ -7,7 +7,7 @@ use shiftlab::network::{FrictionId, MemberId};
 use shiftlab::plant::friction::Direction;
 use shiftlab::plant::{ChannelId, FrictionLaw};
 use shiftlab::scene::SceneError;
-use shiftlab::shift::{PartEntities, ResolveCtx, Shift};
+use shiftlab::shift::{ResolveCtx, Shift, SpawnCtx};
 
 /// The input member a strategy measures the shift on, unless its parameters name another.
 pub fn turbine() -> String {
@@ -95,12 +95,12 @@ pub struct Entities {
 
 impl Entities {
     /// The entities of `parts`.
-    pub fn of(parts: &ShiftParts, entities: &PartEntities) -> Self {
+    pub fn of(parts: &ShiftParts, ctx: &mut SpawnCtx<'_>) -> Self {
         Entities {
-            on: entities.friction(parts.on.id),
-            off: entities.friction(parts.off.id),
-            input: entities.member(parts.input),
-            output: entities.member(parts.output),
+            on: ctx.read_friction(parts.on.id),
+            off: ctx.read_friction(parts.off.id),
+            input: ctx.read_member(parts.input),
+            output: ctx.read_member(parts.output),
         }
     }
 }

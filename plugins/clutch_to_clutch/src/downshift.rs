@@ -132,7 +132,7 @@ impl Control for PowerOnDownshift {
 impl Attach for Resolved {
     fn spawn(self: Box<Self>, ctx: &mut SpawnCtx<'_>) {
         let r = *self;
-        let at = Entities::of(&r.parts, ctx.parts());
+        let at = Entities::of(&r.parts, ctx);
         let [on, off] = r.names.clone();
         let column =
             |ctx: &mut SpawnCtx<'_>, n: &str| ctx.column(format!("{n}_pressure_command_Pa"));

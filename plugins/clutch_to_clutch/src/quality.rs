@@ -124,10 +124,14 @@ impl Control for ShiftQualityMonitor {
 
 impl Attach for Resolved {
     fn spawn(self: Box<Self>, ctx: &mut SpawnCtx<'_>) {
-        let parts: &PartEntities = ctx.parts();
+        // Which elements a shift hands over is known only when it starts: keep them all.
+        let frictions: Vec<_> = ctx.parts().friction_ids().collect();
+        for id in frictions {
+            ctx.read_friction(id);
+        }
         let watch = ShiftWatch {
-            input: parts.member(self.input),
-            output: parts.member(self.output),
+            input: ctx.read_member(self.input),
+            output: ctx.read_member(self.output),
             ratios: self.ratios,
             watches: Vec::new(),
             active: None,

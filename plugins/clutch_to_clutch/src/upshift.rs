@@ -147,7 +147,7 @@ impl Control for ClutchToClutch {
 impl Attach for Resolved {
     fn spawn(self: Box<Self>, ctx: &mut SpawnCtx<'_>) {
         let r = *self;
-        let at = Entities::of(&r.parts, ctx.parts());
+        let at = Entities::of(&r.parts, ctx);
         let columns = r
             .names
             .clone()

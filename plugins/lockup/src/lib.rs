@@ -148,12 +148,11 @@ impl Attach for Resolved {
         pi.u_min = -r.kiss_pa;
         pi.u_max = r.params.max_pressure_Pa - r.kiss_pa;
         pi.anti_windup = AntiWindup::ConditionalIntegration;
-        let parts = ctx.parts();
         let control = Lockup {
             gears: r.gears,
             channel: r.channel,
-            clutch: parts.friction(r.clutch),
-            output: parts.member(r.output),
+            clutch: ctx.read_friction(r.clutch),
+            output: ctx.read_member(r.output),
             kiss_pa: r.kiss_pa,
             slip_pi: Pid::new(pi, ctx.tick_s()),
             enabled: false,

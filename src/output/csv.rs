@@ -44,12 +44,7 @@ pub fn write_trace_to(trace: &Trace, out: &mut impl Write) -> std::io::Result<()
 /// Capacity of a chunk buffer for rows of `width` numbers: a chunk and one more row (the row
 /// that takes it past [`CHUNK_BYTES`]), with room for a long phase name.
 pub(crate) fn chunk_capacity(width: usize) -> usize {
-    CHUNK_BYTES + row_capacity(width)
-}
-
-/// Most bytes a row of `width` numbers takes, with room for a long phase name.
-pub(crate) fn row_capacity(width: usize) -> usize {
-    width * MAX_FIELD_BYTES + 256
+    CHUNK_BYTES + width * MAX_FIELD_BYTES + 256
 }
 
 /// Appends the CSV header of a trace with the numeric columns `names` (`time_s` first).

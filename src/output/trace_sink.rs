@@ -2,81 +2,55 @@
 //! folder's temporary file) as the run records it, so a run of any length holds no trace in
 //! memory, only every k-th row for the plots (see [`crate::record::budget::PLOT_ROWS`]).
 //!
-//! The rows are formatted by a pool of threads of the sink's own and written by one more, in
-//! batches of [`BATCH_ROWS`] handed over bounded channels, so the simulation does not wait for
-//! the formatting: on a machine with a core to spare, the trace costs the run next to nothing,
-//! and what is left to format when the run ends is shared by every core. The writer puts the
-//! formatted batches back in the order they were recorded: the file is byte for byte what the
-//! held trace would have written ([`super::csv::write_trace_to`]).
+//! The rows are formatted and written by a thread of the sink's own, in batches of
+//! [`BATCH_ROWS`] handed over a bounded channel, so the simulation does not wait for the
+//! formatting (on a machine with a core to spare, the trace costs the run next to nothing). One
+//! thread writes the rows in the order they came: the file is byte for byte what the held trace
+//! would have written ([`super::csv::write_trace_to`]).
 
-use super::csv::{row_capacity, write_header, write_row};
+use super::csv::{CHUNK_BYTES, chunk_capacity, write_header, write_row};
 use crate::record::{RowSink, StreamedTrace, Trace};
-use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Write;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
-use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-/// Rows handed to the formatting threads at a time.
+/// Rows handed to the writer thread at a time.
 pub const BATCH_ROWS: usize = 256;
 
-/// Batches that may wait for a formatting thread before the run waits for one (a bound on the
+/// Batches that may wait for the writer thread before the run waits for it (a bound on the
 /// memory a slow disk can make the sink hold).
 const BATCHES_IN_FLIGHT: usize = 8;
 
-/// Most formatting threads a sink starts (beyond a few, the writing is the bottleneck).
-const MAX_FORMATTERS: usize = 4;
-
-/// Rows on their way to a formatting thread.
-#[derive(Debug)]
+/// Rows on their way to the writer thread.
+#[derive(Debug, Default)]
 struct Batch {
-    /// Its place in the trace: batches are written in this order.
-    number: u64,
     /// The rows' values, row after row.
     values: Vec<f64>,
-    /// Each row's phase, as an index into `phase_names`.
+    /// Each row's phase, as an index into the phase names sent so far.
     phases: Vec<u16>,
-    /// The phase names met so far, by index (shared while no new one appears).
-    phase_names: Arc<Vec<String>>,
-}
-
-/// A batch formatted as CSV text, on its way to the writer.
-struct Formatted {
-    number: u64,
-    text: Vec<u8>,
-}
-
-/// What the formatting threads and the writer share.
-struct Shared {
-    /// Batches still to format.
-    to_format: Mutex<Receiver<Batch>>,
-    /// Emptied text buffers, handed back by the writer for reuse (no fresh pages per batch).
-    spare: Mutex<Vec<Vec<u8>>>,
-    /// Set when a write failed (rows after it are dropped).
-    failed: AtomicBool,
+    /// Phase names first met in this batch (they extend the writer's table).
+    new_phase_names: Vec<String>,
 }
 
 /// Where a streamed trace's rows go.
+#[derive(Debug)]
 pub struct TraceSink {
     /// Numbers per row.
     width: usize,
     /// The batch being filled.
     batch: Batch,
-    /// Batches sent so far.
-    sent: u64,
-    /// Phase names met so far, by index.
-    phase_names: Arc<Vec<String>>,
-    /// To the formatting threads (`None` once finished, or if they could not be started).
-    to_format: Option<SyncSender<Batch>>,
-    /// The formatting threads.
-    formatters: Vec<JoinHandle<()>>,
+    /// Phase names sent to the writer, by index.
+    phase_names: Vec<String>,
+    /// To the writer thread (`None` once finished, or if it could not be started).
+    to_writer: Option<SyncSender<Batch>>,
     /// The writer thread; it gives back the first write error.
     writer: Option<JoinHandle<std::io::Result<()>>>,
-    /// What the threads share (the failure flag among it).
-    shared: Arc<Shared>,
-    /// Why the threads could not be started.
+    /// Set by the writer thread when a write failed (rows after it are dropped).
+    failed: Arc<AtomicBool>,
+    /// Why the writer thread could not be started.
     start_error: Option<std::io::Error>,
     /// Rows taken.
     rows: u64,
@@ -84,17 +58,6 @@ pub struct TraceSink {
     keep_every: u64,
     /// The rows kept for the plots.
     thinned: Trace,
-}
-
-impl std::fmt::Debug for TraceSink {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TraceSink")
-            .field("width", &self.width)
-            .field("rows", &self.rows)
-            .field("formatters", &self.formatters.len())
-            .field("failed", &self.failed())
-            .finish_non_exhaustive()
-    }
 }
 
 impl TraceSink {
@@ -112,57 +75,28 @@ impl TraceSink {
     }
 
     fn keeping(file: File, names: &[String], keep_every: u64) -> Self {
-        let (to_format, from_sink) = sync_channel(BATCHES_IN_FLIGHT);
-        let shared = Arc::new(Shared {
-            to_format: Mutex::new(from_sink),
-            spare: Mutex::new(Vec::new()),
-            failed: AtomicBool::new(false),
-        });
-        let formatters_wanted = std::thread::available_parallelism()
-            .map_or(1, usize::from)
-            .clamp(1, MAX_FORMATTERS);
-        let (to_writer, from_formatters) = sync_channel(BATCHES_IN_FLIGHT);
-        let started = (|| {
-            let writer = {
-                let (names, shared) = (names.to_vec(), shared.clone());
-                std::thread::Builder::new()
-                    .name("trace writer".into())
-                    .spawn(move || write_in_order(file, &names, from_formatters, &shared))?
-            };
-            let mut formatters = Vec::with_capacity(formatters_wanted);
-            for k in 0..formatters_wanted {
-                let (shared, to_writer) = (shared.clone(), to_writer.clone());
-                let width = names.len();
-                let spawned = std::thread::Builder::new()
-                    .name(format!("trace formatter {k}"))
-                    .spawn(move || format_batches(width, &shared, &to_writer));
-                match spawned {
-                    Ok(handle) => formatters.push(handle),
-                    // Fewer formatters do the same work, only slower.
-                    Err(e) if formatters.is_empty() => return Err(e),
-                    Err(_) => break,
-                }
-            }
-            Ok((writer, formatters))
-        })();
-        drop(to_writer);
-        let (to_format, writer, formatters, start_error) = match started {
-            Ok((writer, formatters)) => (Some(to_format), Some(writer), formatters, None),
+        let (to_writer, from_sink) = sync_channel(BATCHES_IN_FLIGHT);
+        let failed = Arc::new(AtomicBool::new(false));
+        let writer = {
+            let (names, failed) = (names.to_vec(), failed.clone());
+            std::thread::Builder::new()
+                .name("trace writer".into())
+                .spawn(move || write_batches(file, &names, from_sink, &failed))
+        };
+        let (to_writer, writer, start_error) = match writer {
+            Ok(handle) => (Some(to_writer), Some(handle), None),
             Err(e) => {
-                shared.failed.store(true, Ordering::Relaxed);
-                (None, None, Vec::new(), Some(e))
+                failed.store(true, Ordering::Relaxed);
+                (None, None, Some(e))
             }
         };
-        let phase_names = Arc::new(Vec::new());
         TraceSink {
             width: names.len(),
-            batch: Batch::with_room(0, names.len(), &phase_names),
-            sent: 0,
-            phase_names,
-            to_format,
-            formatters,
+            batch: Batch::with_room(names.len()),
+            phase_names: Vec::new(),
+            to_writer,
             writer,
-            shared,
+            failed,
             start_error,
             rows: 0,
             keep_every,
@@ -183,8 +117,8 @@ impl TraceSink {
         let index = match self.phase_names.iter().rposition(|p| p == phase) {
             Some(i) => i,
             None => {
-                Arc::make_mut(&mut self.phase_names).push(phase.to_string());
-                self.batch.phase_names = self.phase_names.clone();
+                self.phase_names.push(phase.to_string());
+                self.batch.new_phase_names.push(phase.to_string());
                 self.phase_names.len() - 1
             }
         };
@@ -195,24 +129,22 @@ impl TraceSink {
         }
     }
 
-    /// Hands the batch to the formatting threads.
+    /// Hands the batch to the writer thread.
     fn send(&mut self) {
-        self.sent += 1;
-        let next = Batch::with_room(self.sent, self.width, &self.phase_names);
-        let batch = std::mem::replace(&mut self.batch, next);
+        let batch = std::mem::replace(&mut self.batch, Batch::with_room(self.width));
         let sent = self
-            .to_format
+            .to_writer
             .as_ref()
             .is_some_and(|w| w.send(batch).is_ok());
         if !sent {
-            // The threads have ended: a write failed.
-            self.shared.failed.store(true, Ordering::Relaxed);
+            // The writer thread has ended: its write failed.
+            self.failed.store(true, Ordering::Relaxed);
         }
     }
 
     /// True once a write has failed (a full disk): the run can stop.
     pub fn failed(&self) -> bool {
-        self.shared.failed.load(Ordering::Relaxed)
+        self.failed.load(Ordering::Relaxed)
     }
 
     /// Rows taken so far.
@@ -225,95 +157,54 @@ impl TraceSink {
         if !self.batch.phases.is_empty() && !self.failed() {
             self.send();
         }
-        drop(self.to_format.take());
-        let mut panicked = false;
-        for f in self.formatters.drain(..) {
-            panicked |= f.join().is_err();
-        }
+        drop(self.to_writer.take());
         let error = match self.writer.take().map(JoinHandle::join) {
             Some(Ok(result)) => result.err(),
             Some(Err(_)) => Some(std::io::Error::other("the trace writer thread panicked")),
             None => self.start_error.take(),
-        };
-        let error = match (error, panicked) {
-            (None, true) => Some(std::io::Error::other("a trace formatting thread panicked")),
-            (error, _) => error,
         };
         (self.thinned, error)
     }
 }
 
 impl Batch {
-    fn with_room(number: u64, width: usize, phase_names: &Arc<Vec<String>>) -> Self {
+    fn with_room(width: usize) -> Self {
         Batch {
-            number,
             values: Vec::with_capacity(BATCH_ROWS * width),
             phases: Vec::with_capacity(BATCH_ROWS),
-            phase_names: phase_names.clone(),
+            new_phase_names: Vec::new(),
         }
     }
 }
 
-/// A formatting thread: takes batches until the sink hangs up, formats each into a text buffer
-/// (a spare one when the writer has handed one back) and passes it to the writer.
-fn format_batches(width: usize, shared: &Shared, to_writer: &SyncSender<Formatted>) {
-    loop {
-        let Ok(batch) = shared
-            .to_format
-            .lock()
-            .map_err(|_| ())
-            .and_then(|r| r.recv().map_err(|_| ()))
-        else {
-            return;
-        };
-        if shared.failed.load(Ordering::Relaxed) {
-            continue;
-        }
-        let spare = shared.spare.lock().ok().and_then(|mut s| s.pop());
-        let mut text =
-            spare.unwrap_or_else(|| Vec::with_capacity(BATCH_ROWS * row_capacity(width)));
-        text.clear();
-        for (row, &phase) in batch.values.chunks_exact(width).zip(&batch.phases) {
-            write_row(&mut text, row, &batch.phase_names[phase as usize]);
-        }
-        let formatted = Formatted {
-            number: batch.number,
-            text,
-        };
-        if to_writer.send(formatted).is_err() {
-            return;
-        }
-    }
-}
-
-/// The writer thread: writes the header, then the formatted batches in their order, until the
-/// formatting threads are done; sets `failed` and stops at the first write error.
-fn write_in_order(
+/// The writer thread: formats the batches from `from_sink` into `file` in chunks of
+/// [`CHUNK_BYTES`], until the sink hangs up; sets `failed` and stops at the first write error.
+fn write_batches(
     mut file: File,
     names: &[String],
-    from_formatters: Receiver<Formatted>,
-    shared: &Shared,
+    from_sink: Receiver<Batch>,
+    failed: &AtomicBool,
 ) -> std::io::Result<()> {
     let result = (|| {
-        let mut header = Vec::new();
-        write_header(&mut header, names);
-        file.write_all(&header)?;
-        let mut next = 0u64;
-        let mut waiting: BTreeMap<u64, Vec<u8>> = BTreeMap::new();
-        for formatted in from_formatters {
-            waiting.insert(formatted.number, formatted.text);
-            while let Some(text) = waiting.remove(&next) {
-                file.write_all(&text)?;
-                next += 1;
-                if let Ok(mut spare) = shared.spare.lock() {
-                    spare.push(text);
+        let width = names.len();
+        let mut buffer = Vec::with_capacity(chunk_capacity(width));
+        write_header(&mut buffer, names);
+        let mut phase_names: Vec<String> = Vec::new();
+        for batch in from_sink {
+            phase_names.extend(batch.new_phase_names);
+            for (row, &phase) in batch.values.chunks_exact(width).zip(&batch.phases) {
+                write_row(&mut buffer, row, &phase_names[phase as usize]);
+                if buffer.len() >= CHUNK_BYTES {
+                    file.write_all(&buffer)?;
+                    buffer.clear();
                 }
             }
         }
+        file.write_all(&buffer)?;
         file.flush()
     })();
     if result.is_err() {
-        shared.failed.store(true, Ordering::Relaxed);
+        failed.store(true, Ordering::Relaxed);
     }
     result
 }

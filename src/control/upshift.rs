@@ -74,13 +74,15 @@ pub struct PhaseControlSpec {
     pub pid: PidConfig,
 }
 
-/// An engine torque-reduction controller on the on-coming clutch's slip (eq. 4.4).
+/// An engine torque-reduction controller on the on-coming clutch's slip (eq. 4.4), taken as
+/// the slip still to go, `|ω_a − ω_b|`, so that it reads alike for a clutch (positive slip) and
+/// a brake-type element (negative slip).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EngineTorqueSpec {
     /// Channel it drives (the engine's `spark_cut` or `throttle_reduction`).
     pub channel: String,
-    /// Controller: `e = slip + δ` in rad/s, output the cut (0..1).
+    /// Controller: `e = |slip| + δ` in rad/s, output the cut (0..1).
     pub pid: PidConfig,
     /// Bias δ, rad/s (negative stops the controller before the slip reaches zero).
     #[serde(default)]
@@ -288,14 +290,18 @@ impl UpshiftController {
                 let u = self.inertia_pid.update(reference, measured);
                 out.reference_Nm = reference;
                 out.pressure_Pa = Some(p0 + u);
+                // The slip still to go, whichever way the element slips: a brake-type on-coming
+                // element (the 545RFE's 2C, held against the case) slips negative in the lower
+                // gear and runs up to zero, a clutch slips positive and runs down to it.
+                let slip_to_go = i.slip_rad_s.abs();
                 if let (Some(pid), Some(spec)) = (self.spark_pid.as_mut(), &self.spec.spark) {
                     out.spark_cut = Some(
-                        pid.update(i.slip_rad_s + spec.delta_rad_s, 0.0)
+                        pid.update(slip_to_go + spec.delta_rad_s, 0.0)
                             .clamp(0.0, 1.0),
                     );
                 }
                 if let (Some(pid), Some(spec)) = (self.throttle_pid.as_mut(), &self.spec.throttle) {
-                    let e = i.slip_rad_s + spec.delta_rad_s;
+                    let e = slip_to_go + spec.delta_rad_s;
                     // Past the bias the throttle is back where the driver has it.
                     let cut = if e > 0.0 {
                         pid.update(e, 0.0).clamp(0.0, 1.0)

@@ -194,3 +194,61 @@ fn closed_loop_1_2_beats_the_open_loop_1_2() {
         "no slower than open loop"
     );
 }
+
+/// The engine-torque reduction acts on a brake-type on-coming element: the 545RFE's 1-2 applies
+/// 2C against the case, whose slip is negative in 1st and runs up to zero. With a throttle
+/// controller added to that shift, its command rises above zero in the inertia phase and the
+/// engine's effective throttle falls below the driver's 0.75. (While the controller read
+/// `slip + δ` instead of the slip still to go, the command stayed at zero.)
+#[test]
+fn throttle_reduction_acts_on_a_brake_type_on_coming_element() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_545rfe_closed_loop.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let spark = "spark: (channel: \"spark_cut\", pid: (kp: 0.0172601, u_min: 0.0, u_max: 0.3)),";
+    let with_throttle = text.replacen(
+        spark,
+        &format!(
+            "{spark}\n throttle: (channel: \"throttle_reduction\", pid: (kp: 0.001, u_min: 0.0, u_max: 0.3)),"
+        ),
+        1,
+    );
+    assert_ne!(
+        with_throttle, text,
+        "the 1-2's spark controller is where the test expects it"
+    );
+    let app = app();
+    let loaded = app
+        .load_str(path.to_str().unwrap(), &with_throttle)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let result = shiftlab::sim::Simulation::new(loaded.resolved).run();
+    assert!(result.error.is_none(), "{:?}", result.error);
+    let trace = &result.trace;
+    let command = trace
+        .column("c2_throttle_reduction_command")
+        .expect("the controller's command column");
+    let effective = trace
+        .column("engine_throttle_effective")
+        .expect("the engine's effective throttle");
+    let time = trace.column("time_s").unwrap();
+    // The first shift's inertia phase, and 0.3 s after it for the engine's dead time and lag.
+    let in_inertia = |r: &usize| trace.phase(*r) == "inertia_phase";
+    let start = (0..trace.len()).find(in_inertia).expect("an inertia phase");
+    let inertia: Vec<usize> = (start..trace.len()).take_while(in_inertia).collect();
+    let (first, last) = (inertia[0], *inertia.last().unwrap());
+    let peak_command = inertia.iter().map(|&r| command[r]).fold(0.0, f64::max);
+    assert!(
+        peak_command > 0.01,
+        "throttle reduction command peaked at {peak_command} in the 1-2's inertia phase ({} s to {} s)",
+        time[first],
+        time[last]
+    );
+    let until = time[last] + 0.3;
+    let lowest = (first..trace.len())
+        .take_while(|&r| time[r] <= until)
+        .map(|r| effective[r])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        lowest < 0.75 - 0.01,
+        "the effective throttle stayed at {lowest} through the 1-2"
+    );
+}

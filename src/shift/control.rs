@@ -20,7 +20,7 @@ use crate::scene::error::{SceneError, Step};
 use crate::scene::item::Item;
 use crate::scene::kinds::{Family, IntoSpec};
 use crate::scene::part::unknown;
-use crate::sim::{ForceReadout, FrictionReadout, MemberReadout, Readout};
+use crate::sim::{ForceReadout, FrictionReadout, MemberReadout, PartHandle, Readout};
 use bevy_ecs::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -362,6 +362,21 @@ impl PartEntities {
     pub fn force(&self, id: ForceId) -> Entity {
         self.forces[id.index()]
     }
+    /// A fresh readout for the part `handle` stands for (values zero until the plant step writes
+    /// them).
+    pub fn readout_of(&self, handle: PartHandle) -> Readout {
+        match handle {
+            PartHandle::Member(id) => Readout::Member(id, MemberReadout::default()),
+            PartHandle::Friction(id) => Readout::Friction(id, FrictionReadout::default()),
+            PartHandle::Force(id) => Readout::Force(
+                id,
+                ForceReadout {
+                    values: vec![0.0; self.force_outputs[id.index()]],
+                },
+            ),
+        }
+    }
+
     /// The friction elements' ids, in network order.
     pub fn friction_ids(&self) -> impl Iterator<Item = FrictionId> + use<> {
         (0..self.frictions.len()).map(FrictionId::new)
@@ -405,35 +420,27 @@ impl SpawnCtx<'_> {
     /// The entity of member `id`, with its [`Readout`] kept current from now on.
     pub fn read_member(&mut self, id: MemberId) -> Entity {
         let e = self.parts().member(id);
-        self.keep_readout(e, || Readout::Member(id, MemberReadout::default()))
+        self.keep_readout(e, PartHandle::Member(id))
     }
 
     /// The entity of friction element `id`, with its [`Readout`] kept current from now on.
     pub fn read_friction(&mut self, id: FrictionId) -> Entity {
         let e = self.parts().friction(id);
-        self.keep_readout(e, || Readout::Friction(id, FrictionReadout::default()))
+        self.keep_readout(e, PartHandle::Friction(id))
     }
 
     /// The entity of force element `id`, with its [`Readout`] kept current from now on.
     pub fn read_force(&mut self, id: ForceId) -> Entity {
-        let parts = self.parts();
-        let (e, n) = (parts.force(id), parts.force_outputs[id.index()]);
-        self.keep_readout(e, || {
-            Readout::Force(
-                id,
-                ForceReadout {
-                    values: vec![0.0; n],
-                },
-            )
-        })
+        let e = self.parts().force(id);
+        self.keep_readout(e, PartHandle::Force(id))
     }
 
     /// Gives `entity` a readout (if no use gave it one before): the plant step writes the
     /// readouts of only these entities, so a part nobody reads costs nothing per tick.
-    fn keep_readout(&mut self, entity: Entity, readout: impl FnOnce() -> Readout) -> Entity {
-        let mut e = self.world.entity_mut(entity);
-        if !e.contains::<Readout>() {
-            e.insert(readout());
+    fn keep_readout(&mut self, entity: Entity, handle: PartHandle) -> Entity {
+        if !self.world.entity(entity).contains::<Readout>() {
+            let readout = self.parts().readout_of(handle);
+            self.world.entity_mut(entity).insert(readout);
         }
         entity
     }

@@ -371,8 +371,9 @@ impl Simulation {
     }
 }
 
-/// The readouts at t = 0 and the trace's first row (before any tick, so not counted as one).
-fn first_row(world: &mut World) {
+/// Writes the part readouts and the plant's readings from its current state (what the plant
+/// step does at the end of every tick): at t = 0, and when a part's readout is asked for later.
+pub(super) fn refresh_readouts(world: &mut World) {
     let mut readouts = SystemState::<(
         ResMut<PlantRes>,
         ResMut<PlantReadings>,
@@ -382,6 +383,11 @@ fn first_row(world: &mut World) {
         unreachable!("the world holds the plant and its readings")
     };
     systems::update_readouts(&mut plant.0, &mut readings, &mut parts);
+}
+
+/// The readouts at t = 0 and the trace's first row (before any tick, so not counted as one).
+fn first_row(world: &mut World) {
+    refresh_readouts(world);
     let mut record = SystemState::<(
         ResMut<Recording>,
         ResMut<PlantReadings>,

@@ -6,6 +6,7 @@
 //! whole CLI runs the scene from a one-function `main`'s call.
 
 use bevy_ecs::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shiftlab::network::MemberId;
 use shiftlab::plant::{ChannelId, EvalCtx, ForceElement, Power};
@@ -52,7 +53,7 @@ impl ForceElement for Damper {
 
 /// The part kind `ViscousDamper(name, member, damping_Nms_per_rad)`.
 #[allow(non_snake_case)]
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "ViscousDamper", deny_unknown_fields)]
 struct ViscousDamper {
     name: String,
@@ -84,7 +85,7 @@ impl Part for ViscousDamper {
 /// The controller kind `SpeedHold(member, torque, target_rad_s, kp_Nm_per_rad_s)`: a
 /// proportional speed controller that drives a channel (a torque source's).
 #[allow(non_snake_case)]
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "SpeedHold", deny_unknown_fields)]
 struct SpeedHold {
     member: String,
@@ -271,6 +272,27 @@ fn a_plugin_kind_is_named_with_the_core_s_errors() {
     // Without the plugin, the core names what it knows.
     let e = App::new().load_str("bad.ron", &scene("", 1.0)).unwrap_err();
     assert!(e.message.contains("ViscousDamper"), "{e}");
+}
+
+#[test]
+fn the_scene_schema_of_a_composition_with_the_plugin_offers_its_kinds() {
+    let offered = |app: &App, family: &str| -> Vec<String> {
+        let schema = shiftlab::scene::json_schema(app.kinds());
+        schema["$defs"][family]["oneOf"]
+            .as_array()
+            .map(|kinds| {
+                kinds
+                    .iter()
+                    .map(|k| k["title"].as_str().unwrap().to_string())
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let parts = offered(&app(), "PartSpec");
+    assert!(parts.contains(&"ViscousDamper".to_string()), "{parts:?}");
+    assert!(parts.contains(&"Engine".to_string()), "{parts:?}");
+    assert_eq!(offered(&app(), "ControllerSpec"), ["SpeedHold"]);
+    assert!(!offered(&App::new(), "PartSpec").contains(&"ViscousDamper".to_string()));
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! The `shiftlab` command line as a library function: any composition of plugins gets the whole
-//! CLI (`run`, `check`, `compare`, `sweep`, `merge`) from a one-function `main`:
+//! CLI (`run`, `check`, `compare`, `sweep`, `merge`, `schema`) from a one-function `main`:
 //!
 //! ```no_run
 //! fn main() -> std::process::ExitCode {
@@ -113,6 +113,9 @@ enum Command {
         #[arg(required = true)]
         scenes: Vec<PathBuf>,
     },
+    /// Print the JSON Schema (draft 2020-12) of the scene format, with the kinds this binary
+    /// registers (its plugins' among them), for editors.
+    Schema,
 }
 
 /// The CLI's `main`: parses the process's arguments and runs the command with `app`'s kinds and
@@ -176,6 +179,17 @@ where
             no_plots,
             shift,
         } => compare(app, &scenes, out, labels, no_plots, shift),
+        Command::Schema => {
+            let text = crate::scene::json_schema::json_schema_text(app.kinds());
+            let mut out = std::io::stdout().lock();
+            match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("cannot write the schema: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Check { scenes } => {
             let mut failed = false;
             for path in scenes {

@@ -46,10 +46,12 @@
 //! integrator is protected by the method selected in [`AntiWindup`]; the default is
 //! conditional integration (clamping), which needs no extra tuning parameter.
 
+use schemars::JsonSchema;
+
 use serde::{Deserialize, Serialize};
 
 /// Which signal the derivative term differentiates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 pub enum DerivativeOn {
     /// `x = e = r − y`: the textbook parallel PID and the Simulink block's behaviour.
     /// A jump of the reference produces a derivative spike ("kick").
@@ -61,7 +63,7 @@ pub enum DerivativeOn {
 }
 
 /// How the integrator is kept from winding up while the output is saturated.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 pub enum AntiWindup {
     /// No protection: the integrator keeps integrating while the output is clamped.
     /// Only useful as a reference (and in tests) to show what windup looks like.
@@ -93,7 +95,7 @@ pub enum AntiWindup {
 /// Only `kp` is mandatory; the other fields default to "off": no integral, no
 /// derivative, unlimited output, unfiltered derivative on the error, conditional
 /// integration anti-windup.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PidConfig {
     /// Proportional gain `Kp` \[u/e\].
@@ -109,12 +111,14 @@ pub struct PidConfig {
         default = "crate::math::serde_limit::lower::none",
         with = "crate::math::serde_limit::lower"
     )]
+    #[schemars(with = "Option<f64>")]
     pub u_min: f64,
     /// Upper output limit \[u\]; default +∞.
     #[serde(
         default = "crate::math::serde_limit::upper::none",
         with = "crate::math::serde_limit::upper"
     )]
+    #[schemars(with = "Option<f64>")]
     pub u_max: f64,
     /// Time constant `Tf` \[s\] of the derivative's first-order low-pass (`N = 1/Tf`);
     /// 0 means an unfiltered backward difference.

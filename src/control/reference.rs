@@ -12,6 +12,8 @@
 //! With measurement noise the start value should be the five-sample moving average of
 //! the torque signal (ch. 4.3.2, [`crate::control::filters::MovingAverage`]).
 
+use schemars::JsonSchema;
+
 use serde::{Deserialize, Serialize};
 
 /// Linear reference `r(t) = start_value + slope_per_s·(t − start_s)` for `t ≥ start_s`,
@@ -22,7 +24,7 @@ use serde::{Deserialize, Serialize};
 /// the ramp stops there once it reaches it and holds it afterwards; a target lying
 /// behind the ramp's direction of travel (or a zero slope) is never reached and has no
 /// effect — use [`Ramp::towards`] to get the direction from the target instead.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Ramp {
     /// Phase onset time \[s\].

@@ -4,10 +4,11 @@
 
 use super::filters::MovingAverage;
 use super::noise::{BandLimitedWhiteNoise, NoiseConfig};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// How the torque sensor is configured in a scene.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TorqueSensorSpec {
     /// Part whose `<part>_torque_Nm` output is measured (the drive shaft).

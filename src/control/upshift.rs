@@ -22,10 +22,11 @@ use super::reference::Ramp;
 use super::sensor::{TorqueSensor, TorqueSensorSpec};
 use crate::plant::Signal;
 use crate::shift::ShiftStage;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Scene configuration of the closed-loop upshift.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UpshiftControlSpec {
     /// Pressure channel of the on-coming clutch, Pa.
@@ -60,7 +61,7 @@ fn default_handback() -> f64 {
 }
 
 /// Reference ramp and PID of one phase.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PhaseControlSpec {
     /// Slope of the reference, N·m/s. Torque phase: signed (negative: downward). Inertia phase
@@ -77,7 +78,7 @@ pub struct PhaseControlSpec {
 /// An engine torque-reduction controller on the on-coming clutch's slip (eq. 4.4), taken as
 /// the slip still to go, `|ω_a − ω_b|`, so that it reads alike for a clutch (positive slip) and
 /// a brake-type element (negative slip).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EngineTorqueSpec {
     /// Channel it drives (the engine's `spark_cut` or `throttle_reduction`).

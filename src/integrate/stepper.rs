@@ -7,7 +7,17 @@ use super::dopri::{Dopri5, StepOutcome, Tolerance};
 use super::rosenbrock::Rosenbrock;
 
 /// Which method integrates the plant.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
 pub enum Method {
     /// Dormand–Prince 5(4): cheap steps, limited to |hλ| ≲ 3.3 on stiff modes.
     #[default]

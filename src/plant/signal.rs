@@ -2,11 +2,13 @@
 //! force, torque). They are written in scenes as RON, for example `Constant(0.75)` or
 //! `Rise(delay_s: 0.1, p0: 650000, tau_s: 0.3)`.
 
+use schemars::JsonSchema;
+
 use serde::{Deserialize, Serialize};
 
 /// A scalar function of time. Times are seconds since the signal was started (scene start for
 /// scene signals, the command time for an actuator's profile).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub enum Signal {
     /// The same value at all times.

@@ -12,7 +12,12 @@ use serde::de::DeserializeOwned;
 use std::fmt::Debug;
 
 /// A channel dynamics kind.
-pub trait Dynamics: DeserializeOwned + Serialize + Clone + Debug + Send + Sync + 'static {
+///
+/// Its serde type also derives `schemars::JsonSchema` (its doc comments become the descriptions
+/// of the scene's JSON Schema, see [`crate::scene::json_schema()`]).
+pub trait Dynamics:
+    DeserializeOwned + Serialize + schemars::JsonSchema + Clone + Debug + Send + Sync + 'static
+{
     /// The name scenes write (`FirstOrderLag`).
     const KIND: &'static str;
 

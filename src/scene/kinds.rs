@@ -10,10 +10,16 @@
 //! in an error that says so, never a panic. The text of a kind's body is taken raw from ron (a
 //! slice of the source), decoded by the kind's own deserializer, and its errors are moved back to
 //! their place in the whole file.
+//!
+//! A kind also carries its body's JSON Schema (the spec type's [`JsonSchema`]), so that the schema
+//! of a scene's open enums is a `oneOf` over the kinds registered in the composition at hand (see
+//! [`super::json_schema()`]); it is generated with the registry in scope, as a parse is.
 
+use schemars::{JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, DeserializeOwned, DeserializeSeed, Deserializer, EnumAccess, VariantAccess};
 use serde::{Deserialize, Serialize, Serializer};
 use std::any::{Any, TypeId};
+use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::fmt;
@@ -34,8 +40,9 @@ pub trait Family: Send + Sync + 'static {
 }
 
 /// A concrete kind's conversion into its family's trait object (implemented once per family, for
-/// every type that implements the family's kind trait).
-pub trait IntoSpec<F: Family>: DeserializeOwned + 'static {
+/// every type that implements the family's kind trait). The kind's JSON Schema is its body's, as
+/// `#[derive(JsonSchema)]` makes it from the serde attributes and doc comments.
+pub trait IntoSpec<F: Family>: DeserializeOwned + JsonSchema + 'static {
     /// The boxed trait object.
     fn into_spec(self) -> Box<F::Spec>;
 }
@@ -50,6 +57,8 @@ pub struct Kind<F: Family> {
     from_json: fn(serde_json::Value) -> Result<Box<F::Spec>, serde_json::Error>,
     /// What serde's derived code says the body looks like (for the generated scene reference).
     shape: fn() -> Shape,
+    /// The body's JSON Schema (a `$ref` to its definition in the generator).
+    schema: fn(&mut SchemaGenerator) -> Schema,
 }
 
 /// A kind's reader of its body from any deserializer.
@@ -72,7 +81,14 @@ impl<F: Family> Kind<F> {
             from_ron: read_ron::<F, T>,
             from_json: |v| serde_json::from_value::<T>(v).map(T::into_spec),
             shape: shape_of::<T>,
+            schema: |g| g.subschema_for::<T>(),
         }
+    }
+
+    /// The JSON Schema of the kind's body, as the spec type's `JsonSchema` declares it (its
+    /// definition is added to `generator`; what is returned refers to it).
+    pub fn body_schema(&self, generator: &mut SchemaGenerator) -> Schema {
+        (self.schema)(generator)
     }
 
     /// The shape of the kind's body, as its `Deserialize` declares it.
@@ -341,6 +357,62 @@ impl<F: Family> Serialize for Tagged<F> {
             }
         }
         s.serialize_newtype_variant(F::ENUM, 0, self.kind, &Body::<F>(&self.spec))
+    }
+}
+
+impl<F: Family> JsonSchema for Tagged<F> {
+    fn schema_name() -> Cow<'static, str> {
+        F::ENUM.into()
+    }
+
+    fn schema_id() -> Cow<'static, str> {
+        format!("{}::Tagged<{}>", module_path!(), std::any::type_name::<F>()).into()
+    }
+
+    /// One of the kinds of the registry in scope ([`with_kinds`]), each written as serde writes
+    /// an externally tagged enum: an object with the kind's name as its one key and the body as
+    /// its value, `{"Engine": {...}}` (RON's `Engine(...)`).
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let Some(registry) = registry_in_scope() else {
+            return schemars::json_schema!({
+                "description": format!(
+                    "A {}: no kinds were in scope when this schema was made (a scene's schema is \
+                     made for an `App`, which knows the registered kinds)",
+                    F::WHAT
+                ),
+                "not": {},
+            });
+        };
+        let kinds = registry.kinds::<F>();
+        let variants: Vec<serde_json::Value> = kinds
+            .iter()
+            .map(|kind| {
+                let body = kind.body_schema(generator);
+                serde_json::json!({
+                    "title": kind.name(),
+                    "type": "object",
+                    "properties": { kind.name(): body },
+                    "required": [kind.name()],
+                    "additionalProperties": false,
+                })
+            })
+            .collect();
+        if variants.is_empty() {
+            return schemars::json_schema!({
+                "description": format!("A {}: none is registered in this composition", F::WHAT),
+                "not": {},
+            });
+        }
+        let names: Vec<String> = kinds.names().iter().map(|n| format!("`{n}`")).collect();
+        schemars::json_schema!({
+            "description": format!(
+                "A {}, written `Kind(...)` in RON and `{{\"Kind\": {{...}}}}` in JSON; the kinds \
+                 registered in this composition: {}.",
+                F::WHAT,
+                names.join(", ")
+            ),
+            "oneOf": variants,
+        })
     }
 }
 
@@ -660,7 +732,7 @@ mod tests {
         }
     }
 
-    #[derive(Debug, Clone, Serialize, Deserialize)]
+    #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
     #[serde(rename = "Wheel", deny_unknown_fields)]
     struct Wheel {
         name: String,
@@ -682,7 +754,7 @@ mod tests {
         }
     }
 
-    #[derive(Debug, Clone, Serialize, Deserialize)]
+    #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
     struct Pair(String, f64);
 
     impl Thing for Pair {
@@ -798,6 +870,31 @@ mod tests {
             e.code.to_string().contains("no kinds are registered"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_schema_of_a_tagged_value_is_one_of_the_kinds_in_scope() {
+        let r = registry();
+        let schema = with_kinds(&r, || {
+            schemars::SchemaGenerator::default().into_root_schema_for::<Tagged<Things>>()
+        })
+        .to_value();
+        let variants = schema["oneOf"].as_array().unwrap();
+        let titles: Vec<&str> = variants
+            .iter()
+            .map(|v| v["title"].as_str().unwrap())
+            .collect();
+        assert_eq!(titles, ["Wheel", "Pair"]);
+        assert_eq!(variants[0]["required"], serde_json::json!(["Wheel"]));
+        assert_eq!(
+            variants[0]["properties"]["Wheel"]["$ref"], "#/$defs/Wheel",
+            "the body is the spec's own schema"
+        );
+        assert_eq!(
+            schema["$defs"]["Wheel"]["required"],
+            serde_json::json!(["name", "radius_m"])
+        );
+        assert_eq!(schema["$defs"]["Pair"]["type"], "array", "a tuple struct");
     }
 
     #[test]

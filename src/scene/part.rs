@@ -15,7 +15,12 @@ use serde::de::DeserializeOwned;
 use std::fmt::Debug;
 
 /// A part kind.
-pub trait Part: DeserializeOwned + Serialize + Clone + Debug + Send + Sync + 'static {
+///
+/// Its serde type also derives `schemars::JsonSchema` (its doc comments become the descriptions
+/// of the scene's JSON Schema, see [`crate::scene::json_schema()`]).
+pub trait Part:
+    DeserializeOwned + Serialize + schemars::JsonSchema + Clone + Debug + Send + Sync + 'static
+{
     /// The name scenes write (`Engine`, `BandBrake`).
     const KIND: &'static str;
 

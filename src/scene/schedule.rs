@@ -8,11 +8,13 @@
 //! output torque and acceleration). Values are taken from the nearest calibrated load case, not
 //! interpolated: each entry is a set of gains that was run and scored as a whole.
 
+use schemars::JsonSchema;
+
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// A scene's gain schedule.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GainScheduleSpec {
     /// The gain table's file, relative to the scene file.

@@ -4,10 +4,11 @@
 
 #![allow(non_snake_case)] // field names carry their units (`_Nm`, `_Pa`)
 use crate::plant::Signal;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A whole scene.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Scene name: names the default output folder.
@@ -53,7 +54,7 @@ pub struct Scene {
 }
 
 /// Run length, control tick and integration accuracy.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSpec {
     /// Simulated time, s.
@@ -140,7 +141,7 @@ fn default_one() -> usize {
 }
 
 /// A rotating member.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MemberSpec {
     /// Unique name.
@@ -156,7 +157,7 @@ pub struct MemberSpec {
 }
 
 /// A translating body (the vehicle).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
     /// Unique name (shared with the members').
@@ -169,7 +170,7 @@ pub struct BodySpec {
 }
 
 /// A rigid coupling between members.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub enum CouplingSpec {
     /// Ideal gear: `ω_a = ratio · ω_b`.
@@ -199,7 +200,7 @@ pub enum CouplingSpec {
 }
 
 /// An input channel.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ChannelSpec {
     /// Unique name with its unit (`clutch2_pressure_Pa`); also the trace column.
@@ -215,22 +216,24 @@ pub struct ChannelSpec {
     /// follows the command at once.
     #[serde(default)]
     pub dynamics: Option<super::channel::DynamicsEntry>,
-    /// Lower limit of the value.
+    /// Lower limit of the value (none, the default: unbounded).
     #[serde(
         default = "crate::math::serde_limit::lower::none",
         with = "crate::math::serde_limit::lower"
     )]
+    #[schemars(with = "Option<f64>")]
     pub min: f64,
-    /// Upper limit of the value.
+    /// Upper limit of the value (none, the default: unbounded).
     #[serde(
         default = "crate::math::serde_limit::upper::none",
         with = "crate::math::serde_limit::upper"
     )]
+    #[schemars(with = "Option<f64>")]
     pub max: f64,
 }
 
 /// Road conditions.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RoadSpec {
     /// Grade β, rad (positive uphill).
@@ -245,7 +248,7 @@ impl Default for RoadSpec {
 }
 
 /// Gears, shift schedule and shift actuators.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TransmissionSpec {
     /// Member whose speed the shift schedule reads (the output shaft).
@@ -261,7 +264,7 @@ pub struct TransmissionSpec {
 }
 
 /// A gear: its name (used as the phase name while in it) and its applied elements.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GearSpec {
     /// Name (`first`, `second`, ...).
@@ -271,7 +274,7 @@ pub struct GearSpec {
 }
 
 /// A shift between two gears.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ShiftSpec {
     /// Gear shifted from.
@@ -293,7 +296,7 @@ pub struct ShiftSpec {
 }
 
 /// Which way a shift goes, and so which side of its schedule line commands it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 pub enum ShiftDirection {
     /// Commanded when the output speed reaches the line from below.
     #[default]
@@ -304,7 +307,7 @@ pub enum ShiftDirection {
 }
 
 /// Which parts the vehicle-level trace columns come from.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
     /// Engine member (`engine_speed_rpm`).

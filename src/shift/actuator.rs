@@ -9,10 +9,11 @@ use super::control::{Attach, CommandProfiles, Control, OpenLoopProfile, ResolveC
 use crate::plant::Signal;
 use crate::scene::error::{SceneError, Step};
 use bevy_ecs::schedule::Schedule;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// One channel driven open loop from the shift command on.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OpenLoop {
     /// The channel driven (the on-coming element's apply pressure).
@@ -23,7 +24,7 @@ pub struct OpenLoop {
 
 /// Several channels driven open loop at once, each by its profile (time since the command): the
 /// off-going release and the on-coming apply of a clutch-to-clutch shift, with their overlap.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Profiles(pub Vec<(String, Signal)>);
 
 /// The profiles a shift starts at its command.

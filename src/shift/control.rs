@@ -27,7 +27,12 @@ use serde::de::DeserializeOwned;
 use std::fmt::Debug;
 
 /// A kind of shift strategy or scene controller.
-pub trait Control: DeserializeOwned + Serialize + Clone + Debug + Send + Sync + 'static {
+///
+/// Its serde type also derives `schemars::JsonSchema` (its doc comments become the descriptions
+/// of the scene's JSON Schema, see [`crate::scene::json_schema()`]).
+pub trait Control:
+    DeserializeOwned + Serialize + schemars::JsonSchema + Clone + Debug + Send + Sync + 'static
+{
     /// The name scenes write (`OpenLoop`, `ClutchToClutch`, `LockupSlipControl`).
     const KIND: &'static str;
 

@@ -2,6 +2,7 @@
 //! `dynamics: SecondOrderLag(natural_frequency_hz: 10, damping_ratio: 0.7)`.
 
 use crate::second_order::SecondOrderLag;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shiftlab::plant::ChannelDynamics;
 use shiftlab::scene::SceneError;
@@ -24,7 +25,7 @@ pub const MAX_POLE_HZ: f64 = 500.0;
 
 /// A second-order response between a channel's command and its value (a pressure-control valve
 /// and a clutch apply chamber, see [`SecondOrderLag`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "SecondOrderLag", deny_unknown_fields)]
 pub struct SecondOrderLagSpec {
     /// Undamped natural frequency f_n = ω_n/2π, Hz (0 < f_n ≤ [`MAX_POLE_HZ`]).

@@ -4,6 +4,7 @@
 #![allow(non_snake_case)] // field names carry their units (`_Pa`)
 
 use crate::law::BandBrakeLaw;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shiftlab::plant::Direction;
 use shiftlab::scene::SceneError;
@@ -14,7 +15,7 @@ use std::f64::consts::TAU;
 /// its apply end towards its anchor: the band's self-energising direction. The same direction of
 /// the torque the locked band carries (the torque that would turn the drum that way) is the
 /// energising one for its capacity.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub enum Energising {
     /// The drum turning (or pushed) forward, positive speed, energises the band.
     Forward,
@@ -36,7 +37,7 @@ impl From<Energising> for Direction {
 /// follow the capstan relation, `T_apply · (e^(μθ) − 1)` in the `energising` direction and
 /// `T_apply · (1 − e^(−μθ))` in the other, `T_apply = A_servo · r · max(P − P_return, 0)` (see
 /// [`crate::law`] for the law and its sources).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "BandBrake", deny_unknown_fields)]
 pub struct BandBrakeSpec {
     /// Part name.

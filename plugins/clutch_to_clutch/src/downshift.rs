@@ -17,6 +17,7 @@
 
 use crate::common::{Entities, ShiftParts, turbine};
 use bevy_ecs::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shiftlab::control::pid::{AntiWindup, Pid, PidConfig};
 use shiftlab::plant::ChannelId;
@@ -27,7 +28,7 @@ use shiftlab::sim::{ChannelCommand, Clock, PlantReadings, Readout, TickSet};
 
 /// The strategy `PowerOnDownshift(...)` on a shift, with its parameters as a scene writes them.
 #[allow(non_snake_case)]
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "PowerOnDownshift", deny_unknown_fields)]
 pub struct PowerOnDownshift {
     /// Input (turbine) member.

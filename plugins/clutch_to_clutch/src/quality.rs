@@ -7,6 +7,7 @@
 
 use crate::common::turbine;
 use bevy_ecs::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shiftlab::network::FrictionId;
 use shiftlab::output::{Report, RunView, SummarySection};
@@ -71,7 +72,7 @@ impl ShiftQuality {
 /// The monitor `ShiftQuality(...)` in a scene's `controllers`: it measures every shift of the
 /// run and adds the `shift_quality` section to `summary.json` and `shift_quality.md` to the run's
 /// folder. It drives nothing.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "ShiftQuality", deny_unknown_fields)]
 pub struct ShiftQualityMonitor {
     /// The input (turbine) member whose speed against the output's gives flare.

@@ -12,6 +12,7 @@
 //! `<clutch>_slip_rad_s`.
 
 use bevy_ecs::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shiftlab::control::pid::{AntiWindup, Pid, PidConfig};
 use shiftlab::plant::{ChannelId, Direction};
@@ -24,7 +25,7 @@ use shiftlab::sim::{ChannelCommand, Clock, Readout, TickSet};
 /// The controller `LockupSlipControl(...)` in a scene's `controllers`, with its parameters as the
 /// scene writes them.
 #[allow(non_snake_case)]
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "LockupSlipControl", deny_unknown_fields)]
 pub struct LockupSlipControl {
     /// The lock-up clutch (a clutch between pump and turbine, applied through a channel).

@@ -3,10 +3,11 @@
 use super::TorqueConverter;
 use crate::scene::error::{SceneError, Step};
 use crate::scene::part::{Part, PartCtx};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A torque converter from its capacity-factor and torque-ratio curves (eqs 2.1–2.2).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "TorqueConverter", deny_unknown_fields)]
 pub struct TorqueConverterSpec {
     /// Part name.

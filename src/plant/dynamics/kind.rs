@@ -3,11 +3,12 @@
 use super::{ChannelDynamics, FirstOrderLag};
 use crate::scene::channel::{Dynamics, DynamicsCtx};
 use crate::scene::error::SceneError;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A first-order lag between a channel's command and its value (the clutch actuator of thesis
 /// eq. 4.5: `τ·dP/dt = P_cmd − P`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "FirstOrderLag", deny_unknown_fields)]
 pub struct FirstOrderLagSpec {
     /// Time constant τ, s.

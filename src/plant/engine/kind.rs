@@ -7,12 +7,13 @@ use crate::math::LevelTable;
 use crate::math::table::TableError;
 use crate::scene::error::{SceneError, Step};
 use crate::scene::part::{Part, PartCtx};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
 
 /// An engine with a part-load map (see [`Engine`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "Engine", deny_unknown_fields)]
 pub struct EngineSpec {
     /// Part name.
@@ -51,7 +52,7 @@ pub struct EngineSpec {
 }
 
 /// An idle-speed controller of an engine.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct IdleSpec {
     /// Idle speed, rpm.

@@ -8,10 +8,11 @@ use super::{EngagedOneWayLaw, NormalisedClutchLaw, OneWayLaw, WetClutchLaw};
 use crate::scene::error::SceneError;
 use crate::scene::error::Step;
 use crate::scene::part::{Part, PartCtx};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A wet multi-plate clutch (`b` given) or brake (`b` omitted), eqs 3.29–3.30.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "WetClutch", deny_unknown_fields)]
 pub struct WetClutchSpec {
     /// Part name.
@@ -85,7 +86,7 @@ impl Part for WetClutchSpec {
 
 /// A clutch with a normalised engagement force f (Modelica's `Clutch`): sliding torque
 /// `μ · r_geo · f_max · f`, break-away torque `peak` times that.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "Clutch", deny_unknown_fields)]
 pub struct ClutchSpec {
     /// Part name.
@@ -142,7 +143,7 @@ impl Part for ClutchSpec {
 
 /// A one-way (sprag) clutch: `a` drives `b`, `b` may overrun. With a `clutch`, a clutch in
 /// parallel resists the overrunning (Modelica's `OneWayClutch`): see [`EngagedOneWayLaw`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "OneWayClutch", deny_unknown_fields)]
 pub struct OneWayClutchSpec {
     /// Part name.
@@ -158,7 +159,7 @@ pub struct OneWayClutchSpec {
 
 /// The clutch of an engaged one-way clutch, written as a [`ClutchSpec`]'s torque fields: sliding
 /// torque `μ · r_geo · f_max · f` while overrunning, `peak` times that held at zero slip.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParallelClutchSpec {
     /// Engagement channel f (normally 0..1).

@@ -5,10 +5,11 @@
 use super::ElasticShaft;
 use crate::scene::error::SceneError;
 use crate::scene::part::{Part, PartCtx};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// An elastic shaft between `a` and `b` (eq. 3.15); the far end may sit behind a gear of `ratio`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "ElasticShaft", deny_unknown_fields)]
 pub struct ElasticShaftSpec {
     /// Part name.

@@ -5,10 +5,11 @@
 use super::{QuadraticLoad, TorqueSource};
 use crate::scene::error::SceneError;
 use crate::scene::part::{Part, PartCtx};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A torque driven by a channel, reacting on the housing or on `reaction`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "TorqueSource", deny_unknown_fields)]
 pub struct TorqueSourceSpec {
     /// Part name.
@@ -48,7 +49,7 @@ impl Part for TorqueSourceSpec {
 }
 
 /// A speed-dependent load `c0·sat(ω) + c1·ω + c2·ω|ω|`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "QuadraticLoad", deny_unknown_fields)]
 pub struct QuadraticLoadSpec {
     /// Part name.

@@ -4,10 +4,11 @@
 use super::{GRAVITY, RoadLoad, Tyre};
 use crate::scene::error::SceneError;
 use crate::scene::part::{Part, PartCtx};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A tyre with linear slip between a wheel and a body (eqs 3.17–3.19).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "Tyre", deny_unknown_fields)]
 pub struct TyreSpec {
     /// Part name.
@@ -66,7 +67,7 @@ impl Part for TyreSpec {
 }
 
 /// Air drag, rolling resistance and grade on a body.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "RoadLoad", deny_unknown_fields)]
 pub struct RoadLoadSpec {
     /// Part name.

@@ -4,43 +4,11 @@
 //! trace, summary and plots.
 
 mod support;
-use support::root;
+use support::{plugin_scenes, root, scenes};
 
 use shiftlab::sim::Simulation;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Output};
-
-/// The `*.ron` files in `dir`, sorted.
-fn ron_files(dir: &Path) -> Vec<PathBuf> {
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
-        .map(|entry| entry.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    found.sort();
-    found
-}
-
-/// The scenes of every plugin in `plugins/`, listed now (not a fixed list).
-fn plugin_scenes() -> Vec<PathBuf> {
-    let mut found = Vec::new();
-    for entry in std::fs::read_dir(root().join("plugins")).expect("plugins/") {
-        let scenes = entry.expect("directory entry").path().join("scenes");
-        if scenes.is_dir() {
-            found.extend(ron_files(&scenes));
-        }
-    }
-    found.sort();
-    found
-}
-
-/// Every scene of the tree: `scenes/` and each plugin's.
-fn scenes() -> Vec<PathBuf> {
-    let mut found = ron_files(&root().join("scenes"));
-    assert!(!found.is_empty(), "no scenes in scenes/");
-    found.extend(plugin_scenes());
-    found
-}
 
 fn check(files: &[PathBuf]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_shiftlab"))

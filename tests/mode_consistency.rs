@@ -60,7 +60,8 @@ proptest! {
                 K::Overrun | K::Release | K::SlipReversal => {
                     locked.insert(&e.element, false);
                 }
-                K::Engage => {}
+                // Engagement, and force elements' events (none in this scene), lock nothing.
+                K::Engage | K::Force(_) => {}
             }
         }
 

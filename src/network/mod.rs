@@ -13,7 +13,7 @@ pub use mode::{
     LockSet, MAX_FRICTION_ELEMENTS, ModeMatrices, TooManyFrictionElements, check_friction_count,
 };
 pub use plant::{
-    EnergyBalance, FrictionMode, Plant, PlantError, PlantEvent, PlantEventKind, SolverOptions,
-    SolverStats,
+    EnergyBalance, EventElement, FrictionMode, Plant, PlantError, PlantEvent, PlantEventKind,
+    SolverOptions, SolverStats,
 };
 pub use topology::{Constraint, Member, Network};

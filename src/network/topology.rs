@@ -103,6 +103,14 @@ impl Network {
         self.force(name).map(ForceId::new)
     }
 
+    /// The name of the element an event happened to.
+    pub fn event_element_name(&self, element: super::EventElement) -> &str {
+        match element {
+            super::EventElement::Friction(id) => &self[id].name,
+            super::EventElement::Force(id) => self[id].name(),
+        }
+    }
+
     /// All members, in state order.
     pub fn member_ids(&self) -> impl ExactSizeIterator<Item = MemberId> + use<> {
         (0..self.members.len()).map(MemberId::new)

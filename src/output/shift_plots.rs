@@ -119,15 +119,17 @@ fn cut(trace: &Trace, column: &str, (lo, hi): (f64, f64)) -> Option<Columns> {
 }
 
 /// An event kind in words, for the legend.
-fn event_words(kind: PlantEventKind) -> &'static str {
-    match kind {
+fn event_words(kind: PlantEventKind) -> String {
+    let words = match kind {
         PlantEventKind::Lock => "locks",
         PlantEventKind::BreakLoose => "breaks loose",
         PlantEventKind::Overrun => "overruns",
         PlantEventKind::Engage => "engages",
         PlantEventKind::Release => "releases",
         PlantEventKind::SlipReversal => "slip reverses",
-    }
+        PlantEventKind::Force(word) => return word.replace('_', " "),
+    };
+    words.to_string()
 }
 
 /// Marker colour of an event kind: green for taking torque, blue for locking, red for letting
@@ -140,6 +142,8 @@ fn event_colour(kind: PlantEventKind) -> (u8, u8, u8) {
             (214, 39, 40)
         }
         PlantEventKind::SlipReversal => (148, 103, 189),
+        // A force element's event (a backlash's contact): grey.
+        PlantEventKind::Force(_) => (127, 127, 127),
     }
 }
 

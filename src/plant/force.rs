@@ -71,6 +71,36 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
         true
     }
 
+    /// Number of its guards: zero-crossing functions of time, speeds, inputs and its own states at
+    /// which its law changes form (the edges of a dead band). The plant locates their crossings as
+    /// it locates the friction elements' (see [`guards`](ForceElement::guards)). Fixed for a run;
+    /// 0, the default, for a smooth law (and then the plant never asks for guards).
+    fn guard_count(&self) -> usize {
+        0
+    }
+
+    /// Writes its [`guard_count`](ForceElement::guard_count) guard values to `out`. Each is ≥ 0
+    /// while the element's discrete state (the form of its law that `eval` uses now) holds and
+    /// turns negative where it must change: a guard going from ≥ 0 at a step's start to < 0 at
+    /// its end is an event, located on the step's dense output to the plant's event tolerance,
+    /// and [`on_guard`](ForceElement::on_guard) is called there. Within a step `eval` must keep
+    /// the form of its discrete state (extended smoothly beyond the guard), so that the step's
+    /// dense output is smooth and the crossing is found where the exact solution has it.
+    fn guards(&self, _ctx: &EvalCtx, _state: &[f64], _out: &mut [f64]) {}
+
+    /// Sets its discrete state from the state at the start of a run (after
+    /// [`initial_state`](ForceElement::initial_state)); every guard must be ≥ 0 after it.
+    fn init_guards(&mut self, _ctx: &EvalCtx, _state: &[f64]) {}
+
+    /// Called where guard `index` crossed zero (at the right end of the located bracket, where
+    /// the guard is just below 0), or where it is below 0 at the state stepping starts from.
+    /// Switches the element's discrete state so that its guards are ≥ 0 again, and names what
+    /// happened (`contact_forward`, snake_case, a word the plant reports as the event's kind), or
+    /// `None` when nothing changed.
+    fn on_guard(&mut self, _index: usize, _ctx: &EvalCtx, _state: &[f64]) -> Option<&'static str> {
+        None
+    }
+
     /// Names of the quantities it reports to the trace, with units (`engine_torque_Nm`).
     fn output_names(&self) -> Vec<String> {
         Vec::new()

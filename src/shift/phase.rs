@@ -205,6 +205,9 @@ impl ShiftState {
         let Some(active) = self.active.clone() else {
             return;
         };
+        let Some(element) = e.element.friction() else {
+            return;
+        };
         let t = e.time_s;
         let energies = &e.friction_energy_j;
         let releases = matches!(
@@ -213,19 +216,19 @@ impl ShiftState {
         );
         match self.phase {
             Phase::Shifting(ShiftStage::Fill)
-                if e.element == active.on_coming && e.kind == PlantEventKind::Engage =>
+                if element == active.on_coming && e.kind == PlantEventKind::Engage =>
             {
                 self.enter(Phase::Shifting(ShiftStage::Torque), t, energies)
             }
             // The off-going element let go before the on-coming one took torque (a flare).
-            Phase::Shifting(ShiftStage::Fill) if e.element == active.off_going && releases => {
+            Phase::Shifting(ShiftStage::Fill) if element == active.off_going && releases => {
                 self.enter(Phase::Shifting(ShiftStage::Inertia), t, energies)
             }
-            Phase::Shifting(ShiftStage::Torque) if e.element == active.off_going && releases => {
+            Phase::Shifting(ShiftStage::Torque) if element == active.off_going && releases => {
                 self.enter(Phase::Shifting(ShiftStage::Inertia), t, energies)
             }
             Phase::Shifting(ShiftStage::Torque | ShiftStage::Inertia)
-                if e.element == active.on_coming && e.kind == PlantEventKind::Lock =>
+                if element == active.on_coming && e.kind == PlantEventKind::Lock =>
             {
                 if self.phase == Phase::Shifting(ShiftStage::Torque) {
                     // Locked without an inertia phase of its own: record an empty one.

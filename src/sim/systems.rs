@@ -185,7 +185,7 @@ pub fn step_plant(
         status.events.push(LoggedEvent {
             time_s: e.time_s,
             kind: e.kind,
-            element: p.network()[e.element].name.clone(),
+            element: p.network().event_element_name(e.element).to_string(),
         });
         out.write(NetworkEvent(e));
     }

@@ -66,7 +66,7 @@ impl Plant {
     pub(super) fn involved(&self, changed: &[PlantEvent], element: Option<FrictionId>) -> String {
         let mut names: Vec<&str> = changed
             .iter()
-            .map(|e| self.net[e.element].name.as_str())
+            .map(|e| self.net.event_element_name(e.element))
             .collect();
         if names.is_empty()
             && let Some(f) = element.and_then(|i| self.net.frictions.get(i.index()))

@@ -1,9 +1,10 @@
-//! The events of the network: what a change of a friction element's mode is called.
+//! The events of the network: what a change of a friction element's mode is called, and the
+//! events of force elements' guards.
 
 use super::modes::FrictionMode;
-use crate::network::FrictionId;
+use crate::network::{ForceId, FrictionId};
 
-/// What happened to a friction element.
+/// What happened to a friction element, or to a force element with guards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantEventKind {
@@ -19,6 +20,30 @@ pub enum PlantEventKind {
     Release,
     /// Slip went through zero without locking.
     SlipReversal,
+    /// A force element's guard crossed zero and its law changed form; the word is the element's
+    /// own (a backlash: `contact_forward`, `separation`, ...), and is what the summary lists as
+    /// the kind.
+    #[serde(untagged)]
+    Force(&'static str),
+}
+
+/// The element an event happened to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EventElement {
+    /// A friction element (a mode change).
+    Friction(FrictionId),
+    /// A force element (a guard of its own crossed zero).
+    Force(ForceId),
+}
+
+impl EventElement {
+    /// The friction element, if it is one.
+    pub fn friction(self) -> Option<FrictionId> {
+        match self {
+            EventElement::Friction(id) => Some(id),
+            EventElement::Force(_) => None,
+        }
+    }
 }
 
 /// An event of the network, located in time.
@@ -28,8 +53,8 @@ pub struct PlantEvent {
     pub time_s: f64,
     /// What happened.
     pub kind: PlantEventKind,
-    /// The friction element.
-    pub element: FrictionId,
+    /// The element.
+    pub element: EventElement,
     /// Energy dissipated so far by each friction element at the event, J (for per-phase sums).
     pub friction_energy_j: Vec<f64>,
 }

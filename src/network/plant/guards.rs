@@ -4,12 +4,16 @@
 //!
 //! The guards read only the laws' properties: capacities per direction, engagement, and whether
 //! the law is one-way.
+//!
+//! After the friction elements' guards come those of the force elements that declare any
+//! ([`ForceElement::guards`](crate::plant::ForceElement::guards)): ≥ 0 while the form of the law
+//! that the element uses holds, located and handled the same way.
 
 use super::super::topology::Network;
 use super::layout::Layout;
 use super::modes::{FrictionMode, ModeState};
 use super::rhs::Scratch;
-use crate::plant::Direction;
+use crate::plant::{Direction, EvalCtx};
 
 /// The guard values at the start and the end of the step being taken.
 #[derive(Debug, Clone, Default)]
@@ -42,21 +46,26 @@ pub(super) fn lock_margin(capacity: [f64; 2], lam: f64) -> f64 {
     forward.min(backward) + LOCK_SLACK_NM
 }
 
-/// Guard values from speeds `omega` and a scratch evaluated at them, into `out`:
+/// Guard values at time `t` and state `y` (speeds first) from a scratch evaluated there, into
+/// `out`; for the friction elements:
 /// - locked: the margin of the carried torque to the static capacity in either direction;
 /// - slipping: the slip in the slipping direction while engaged (the smaller of the two; an
 ///   engagement of exactly 0 counts as released, just below 0);
 /// - free: minus the engagement, or for a one-way clutch minus the slip (it locks when the slip
-///   turns forward).
+///   turns forward);
+///
+/// then the force elements' own guards.
 pub(super) fn guards(
     net: &Network,
     layout: &Layout,
     modes: &ModeState,
-    omega: &[f64],
+    t: f64,
+    y: &[f64],
     s: &Scratch,
     out: &mut Vec<f64>,
 ) {
     out.clear();
+    let omega = &y[..layout.n_members];
     let mode = &modes.current;
     let values = net.frictions.iter().enumerate().map(|(i, f)| {
         match modes.modes[i] {
@@ -85,4 +94,30 @@ pub(super) fn guards(
         }
     });
     out.extend(values);
+    if !layout.guarded.is_empty() {
+        force_guards(net, layout, t, y, s, out);
+    }
+}
+
+/// The force elements' guards, appended to `out` (which holds the friction elements' guards).
+#[inline(never)]
+fn force_guards(
+    net: &Network,
+    layout: &Layout,
+    t: f64,
+    y: &[f64],
+    s: &Scratch,
+    out: &mut Vec<f64>,
+) {
+    let ctx = EvalCtx {
+        t,
+        omega: &y[..layout.n_members],
+        inputs: &s.inputs,
+    };
+    let end = layout.guarded.last().map_or(out.len(), |(_, r)| r.end);
+    out.resize(end, 0.0);
+    for (i, r) in &layout.guarded {
+        let state = &y[layout.force_states[*i].clone()];
+        net.forces[*i].guards(&ctx, state, &mut out[r.clone()]);
+    }
 }

@@ -4,6 +4,9 @@
 //! The state vector is, in order: the member speeds; each force element's states; each channel's
 //! dynamics states (these three are under error control); then the energy quadratures: the total
 //! source work, each force element's loss and each friction element's loss.
+//!
+//! The guard vector holds one guard per friction element, in element order, then the guards of
+//! the force elements that declare any ([`Layout::guarded`]).
 
 use super::super::topology::Network;
 use crate::plant::{ChannelId, Channels};
@@ -39,6 +42,9 @@ pub(super) struct Layout {
     pub has_free_torque: Vec<bool>,
     /// The friction elements whose laws exert a torque while free, in element order.
     pub with_free_torque: Vec<usize>,
+    /// The force elements with guards, in element order: each element's index and the range of
+    /// its guards in the guard vector (after the friction elements' one each).
+    pub guarded: Vec<(usize, Range<usize>)>,
 }
 
 impl Layout {
@@ -66,6 +72,15 @@ impl Layout {
         let friction_loss_q = force_loss_q + net.forces.len();
         let len = friction_loss_q + net.frictions.len();
         let output_counts: Vec<usize> = net.forces.iter().map(|f| f.output_names().len()).collect();
+        let mut guarded = Vec::new();
+        let mut g = net.frictions.len();
+        for (i, f) in net.forces.iter().enumerate() {
+            let count = f.guard_count();
+            if count > 0 {
+                guarded.push((i, g..g + count));
+                g += count;
+            }
+        }
         Layout {
             n_members: n,
             n_force_outputs: output_counts.iter().sum(),
@@ -86,6 +101,7 @@ impl Layout {
                 .iter()
                 .map(|f| f.law.has_free_torque())
                 .collect(),
+            guarded,
         }
     }
 }

@@ -5,7 +5,8 @@
 //! By concern:
 //! - `layout`: where each piece of the state lives in the state vector;
 //! - `rhs`: the right-hand side (inputs, applied and friction torques, accelerations);
-//! - `guards`: the event functions of the friction elements' modes;
+//! - `guards`: the event functions of the friction elements' modes, and of the force elements
+//!   that declare guards of their own (a backlash's contact);
 //! - `step`: stepping from tick to tick, with events located on the dense output;
 //! - `modes` and [`mode_search`]: the modes, their matrices, and the search for a consistent mode;
 //! - `events`, `energy`, `probe` (readouts), `budgets` (run and Zeno budgets), `checks`
@@ -29,7 +30,7 @@ mod tests;
 
 pub use energy::EnergyBalance;
 pub use error::PlantError;
-pub use events::{PlantEvent, PlantEventKind};
+pub use events::{EventElement, PlantEvent, PlantEventKind};
 pub use modes::FrictionMode;
 pub use options::{SolverOptions, SolverStats};
 pub use probe::Probe;
@@ -148,6 +149,16 @@ impl Plant {
             }
             for r in &plant.layout.force_states {
                 plant.y[r.clone()].copy_from_slice(&states[r.clone()]);
+            }
+            // The discrete states of the force elements with guards, from their initial states.
+            let ctx = EvalCtx {
+                t: 0.0,
+                omega: &plant.y[..n],
+                inputs: &plant.scratch.inputs,
+            };
+            for (i, _) in &plant.layout.guarded {
+                let state = &plant.y[plant.layout.force_states[*i].clone()];
+                plant.net.forces[*i].init_guards(&ctx, state);
             }
         }
         for (i, f) in plant.net.frictions.iter().enumerate() {

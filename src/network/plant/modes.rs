@@ -4,7 +4,7 @@
 
 use super::super::mode::{LockSet, ModeMatrices};
 use super::super::topology::Network;
-use super::events::{PlantEvent, transition};
+use super::events::{EventElement, PlantEvent, transition};
 use super::mode_search::{self, ElementAtEvent, ModeSearchError};
 use super::{Plant, PlantError};
 use crate::network::FrictionId;
@@ -167,7 +167,7 @@ impl Plant {
                     events.push(PlantEvent {
                         time_s: self.t,
                         kind,
-                        element: FrictionId::new(i),
+                        element: EventElement::Friction(FrictionId::new(i)),
                         friction_energy_j: energy.clone(),
                     });
                 }

@@ -2,12 +2,12 @@
 //! evaluated continuously, steps that reach beyond the tick while the inputs stay settled, guard
 //! crossings located on the dense output, and the mode resolved at each event.
 
-use super::events::PlantEvent;
+use super::events::{EventElement, PlantEvent, PlantEventKind};
 use super::guards::guards;
 use super::rhs::Rhs;
 use super::{Plant, PlantError};
 use crate::integrate::roots;
-use crate::network::FrictionId;
+use crate::network::{ForceId, FrictionId};
 use crate::plant::EvalCtx;
 
 /// Events are located to this in time, s.
@@ -122,21 +122,83 @@ impl Plant {
     fn check_and_resolve(&mut self) -> Result<Vec<PlantEvent>, PlantError> {
         self.evaluate_here();
         self.fill_guards_start();
-        if self.guards.start.iter().any(|&x| x < 0.0) {
-            self.resolve(None)
+        let nf = self.net.frictions.len();
+        let mut events = if self.guards.start[..nf].iter().any(|&x| x < 0.0) {
+            self.resolve(None)?
         } else {
-            Ok(Vec::new())
+            Vec::new()
+        };
+        if !self.layout.guarded.is_empty() {
+            self.settle_force_guards(&mut events)?;
         }
+        Ok(events)
+    }
+
+    /// Calls [`on_guard`](crate::plant::ForceElement::on_guard) for the force elements' guards
+    /// that are below zero at the current state (a guard that starts below zero never crosses it),
+    /// then resolves the friction modes again if the new torques put one beyond its condition, for
+    /// as long as any guard is below zero, at most `max_events_per_tick` times. Expects the guards
+    /// at the current state in `guards.start`, and leaves them there.
+    fn settle_force_guards(&mut self, events: &mut Vec<PlantEvent>) -> Result<(), PlantError> {
+        let nf = self.net.frictions.len();
+        for _ in 0..=self.opts.max_events_per_tick {
+            let Some(g) = self.guards.start[nf..].iter().position(|&x| x < 0.0) else {
+                return Ok(());
+            };
+            events.extend(self.fire_force_guard(nf + g));
+            self.evaluate_here();
+            self.fill_guards_start();
+            if self.guards.start[..nf].iter().any(|&x| x < 0.0) {
+                events.extend(self.resolve(None)?);
+            }
+        }
+        Err(PlantError::Zeno {
+            time_s: self.t,
+            events: self.opts.max_events_per_tick,
+            window_s: 0.0,
+            elements: self.involved(events, None),
+        })
+    }
+
+    /// Lets the force element that owns guard `g` (an index into the guard vector, past the
+    /// friction elements' guards) switch its law at the current state; the event it names, if
+    /// any. The right-hand side changes, so the slope and the solver's history are dropped.
+    fn fire_force_guard(&mut self, g: usize) -> Option<PlantEvent> {
+        let (i, local) = self
+            .layout
+            .guarded
+            .iter()
+            .find(|(_, r)| r.contains(&g))
+            .map(|(i, r)| (*i, g - r.start))?;
+        // The inputs at the current state, as the guard saw them.
+        self.evaluate_here();
+        let n = self.layout.n_members;
+        let ctx = EvalCtx {
+            t: self.t,
+            omega: &self.y[..n],
+            inputs: &self.scratch.inputs,
+        };
+        let state = &self.y[self.layout.force_states[i].clone()];
+        let word = self.net.forces[i].on_guard(local, &ctx, state);
+        self.slope.fresh = false;
+        self.solver.equations_changed();
+        self.stats.mode_changes += 1;
+        word.map(|w| PlantEvent {
+            time_s: self.t,
+            kind: PlantEventKind::Force(w),
+            element: EventElement::Force(ForceId::new(i)),
+            friction_energy_j: self.friction_energy(),
+        })
     }
 
     /// Guard values at the current state into `guards.start`.
     pub(super) fn fill_guards_start(&mut self) {
-        let n = self.layout.n_members;
         guards(
             &self.net,
             &self.layout,
             &self.modes,
-            &self.y[..n],
+            self.t,
+            &self.y,
             &self.scratch,
             &mut self.guards.start,
         );
@@ -240,7 +302,8 @@ impl Plant {
                 &self.net,
                 &self.layout,
                 &self.modes,
-                &self.solver.y_new()[..n],
+                self.t + h,
+                self.solver.y_new(),
                 &self.scratch,
                 &mut g_end,
             );
@@ -319,18 +382,32 @@ impl Plant {
             self.t = t_event;
             self.slope.fresh = false;
             self.check_finite()?;
-            let element = FrictionId::new(element);
-            let changed = self.resolve(Some(element))?;
+            let (changed, element) = if element < self.net.frictions.len() {
+                let element = FrictionId::new(element);
+                let mut changed = self.resolve(Some(element))?;
+                if !self.layout.guarded.is_empty() {
+                    // A new lock moves the speeds, and with them a force element's guards.
+                    self.settle_force_guards(&mut changed)?;
+                }
+                (changed, Some(element))
+            } else {
+                // A force element's guard: its law changes form here, which may put a friction
+                // element beyond its mode's condition.
+                let mut changed: Vec<PlantEvent> =
+                    self.fire_force_guard(element).into_iter().collect();
+                changed.extend(self.check_and_resolve()?);
+                (changed, None)
+            };
             mode_changes += changed.len().max(1);
             if mode_changes > self.opts.max_events_per_tick {
                 return Err(PlantError::Zeno {
                     time_s: self.t,
                     events: self.opts.max_events_per_tick,
                     window_s: t_end - t_start,
-                    elements: self.involved(&changed, Some(element)),
+                    elements: self.involved(&changed, element),
                 });
             }
-            self.note_events(&changed, Some(element))?;
+            self.note_events(&changed, element)?;
             events.extend(changed);
             self.h = outcome.next_h.min(h).max(1e-9);
             self.start_steps();
@@ -366,12 +443,12 @@ impl Plant {
         let mut dy = std::mem::take(&mut self.slope.values);
         let rhs = Rhs::new(&self.net, &self.channels, &self.layout, &self.modes, cap);
         rhs.eval(&mut self.scratch, t, &y, &mut dy);
-        let n = self.layout.n_members;
         guards(
             &self.net,
             &self.layout,
             &self.modes,
-            &y[..n],
+            t,
+            &y,
             &self.scratch,
             &mut self.guards.end,
         );

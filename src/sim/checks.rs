@@ -14,7 +14,8 @@ pub const ENERGY_RESIDUAL_FLOOR_J: f64 = 1e-9;
 #[allow(non_snake_case)] // names carry their units
 pub struct RunLimits {
     /// Largest relative energy residual (`energy_balance.relative_residual`: the residual over
-    /// the larger of the source work and the initial kinetic energy) a run may end with.
+    /// the largest of the source work, the initial kinetic energy and the initial stored
+    /// energy) a run may end with.
     pub max_energy_residual: f64,
     /// Largest memory the recording may hold, MB (10^6 bytes).
     pub max_memory_MB: f64,

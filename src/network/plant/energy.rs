@@ -23,7 +23,8 @@ pub struct EnergyBalance {
     /// source − (kinetic change + stored change + losses).
     #[serde(rename = "residual_J")]
     pub residual_j: f64,
-    /// |residual| divided by the largest of the source work and the initial kinetic energy.
+    /// |residual| divided by the largest of the source work, the initial kinetic energy and the
+    /// initial stored energy (a spring wound up at the start).
     pub relative_residual: f64,
 }
 
@@ -84,7 +85,11 @@ impl Plant {
         let stored_change = self.stored_energy() - self.energy.initial_stored_j;
         let loss_sum: f64 = losses.iter().map(|l| l.1).sum();
         let residual = source - (kinetic_change + stored_change + loss_sum);
-        let scale = source.abs().max(initial_kinetic).max(1e-300);
+        let scale = source
+            .abs()
+            .max(initial_kinetic)
+            .max(self.energy.initial_stored_j)
+            .max(1e-300);
         EnergyBalance {
             source_work_j: source,
             kinetic_change_j: kinetic_change,

@@ -5,6 +5,7 @@ use super::{App, Plugin};
 use crate::control::UpshiftControlSpec;
 use crate::output::report::{RunPlots, core_sections};
 use crate::output::shift_plots::ShiftPlots;
+use crate::plant::backlash::ElastoBacklashSpec;
 use crate::plant::converter::TorqueConverterSpec;
 use crate::plant::dynamics::FirstOrderLagSpec;
 use crate::plant::engine::EngineSpec;
@@ -14,7 +15,7 @@ use crate::plant::sources::{QuadraticLoadSpec, TorqueSourceSpec};
 use crate::plant::tyre::{RoadLoadSpec, TyreSpec};
 use crate::shift::actuator::{OpenLoop, Profiles};
 
-/// The core: engine, converter, clutches, brakes, one-way clutches, shafts, tyre, road load,
+/// The core: engine, converter, clutches, brakes, one-way clutches, shafts, backlash, tyre, road load,
 /// sources and loads; the open-loop and torque-sensor shift strategies; the first-order lag;
 /// the summary's sections, the run's plots and the per-shift figures.
 pub struct CorePlugin;
@@ -27,6 +28,7 @@ impl Plugin for CorePlugin {
             .add_part::<ClutchSpec>()
             .add_part::<OneWayClutchSpec>()
             .add_part::<ElasticShaftSpec>()
+            .add_part::<ElastoBacklashSpec>()
             .add_part::<TyreSpec>()
             .add_part::<RoadLoadSpec>()
             .add_part::<TorqueSourceSpec>()

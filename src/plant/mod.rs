@@ -1,6 +1,7 @@
 //! Part models (thesis ch. 3): the force elements and friction laws a network is built from,
 //! the input channels that drive them and the signals that drive the channels.
 
+pub mod backlash;
 pub mod channels;
 pub mod converter;
 pub mod dynamics;

@@ -94,6 +94,8 @@ fn summaries_of_real_runs_follow_the_schema_and_list_every_shift() {
             3,
         ),
         ("scenes/modelica_coupled_clutches.ron", 0),
+        // A force element's events (a backlash's contacts) are listed with the others.
+        ("scenes/modelica_backlash.ron", 0),
     ] {
         let out = dir.join(Path::new(file).file_stem().unwrap());
         let path = scene(file);

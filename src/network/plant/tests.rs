@@ -4,7 +4,7 @@ use super::*;
 use crate::network::Member;
 use crate::plant::sources::TorqueSource;
 use crate::plant::{
-    Channel, ChannelId, ChannelSource, FrictionElement, FrictionLaw, NormalisedClutchLaw,
+    Channel, ChannelId, ChannelSource, FrictionElement, FrictionLaw, NormalisedClutchLaw, Signal,
 };
 use std::any::Any;
 
@@ -246,4 +246,118 @@ fn a_lock_whose_guard_starts_below_zero_after_the_projection_is_resolved_again_a
     let speed = plant.speeds()[0];
     assert!((speed - 0.005).abs() < 1e-5, "{speed}");
     assert_eq!(plant.modes(), [Slipping(Direction::Forward), Free]);
+}
+
+/// A flywheel of 0.2 kg·m² driven by 50·sin(2π·3·t) N·m, joined through an elastic backlash (c =
+/// 2000 N·m/rad, d = 5 N·m·s/rad, 0.2 rad of lash) to a flywheel of 1 kg·m² that a clutch brakes
+/// to the housing with 30 N·m while slipping (and up to 33 N·m locked). The backlash closes
+/// and opens on both sides as the drive reverses, the brake locks and lets go in between: the
+/// contact events are located and reported, and the energy balance closes with the backlash's
+/// spring energy counted as stored and its losses as losses.
+#[test]
+fn the_energy_balance_closes_through_a_backlash_that_closes_and_opens() {
+    use crate::plant::backlash::ElastoBacklash;
+    let mut net = Network::default();
+    for (name, inertia) in [("drive", 0.2), ("load", 1.0)] {
+        net.members.push(Member {
+            name: name.into(),
+            inertia,
+            translating: false,
+        });
+    }
+    net.forces.push(Box::new(TorqueSource {
+        name: "push".into(),
+        member: 0,
+        reaction: None,
+        torque: ChannelId(1),
+    }));
+    net.forces.push(Box::new(ElastoBacklash::new(
+        "lash",
+        (0, 1, 1.0),
+        2000.0,
+        5.0,
+        0.2,
+        0.0,
+    )));
+    net.frictions.push(FrictionElement {
+        name: "brake".into(),
+        a: 1,
+        b: None,
+        law: NormalisedClutchLaw {
+            mu: 0.5,
+            peak: 1.1,
+            geometry_m: 1.0,
+            normal_force_max_n: 60.0,
+            engagement: ChannelId(0),
+        }
+        .clone_box(),
+    });
+    let mut channels = Channels::default();
+    channels.add(Channel {
+        name: "engagement".into(),
+        source: ChannelSource::Held(1.0),
+        limits: (f64::NEG_INFINITY, f64::INFINITY),
+        dynamics: None,
+    });
+    channels.add(Channel {
+        name: "push_Nm".into(),
+        source: ChannelSource::Signal {
+            signal: Signal::Sine {
+                amplitude: 50.0,
+                frequency_hz: 3.0,
+                phase_rad: 0.0,
+                offset: 0.0,
+            },
+            started_s: 0.0,
+        },
+        limits: (f64::NEG_INFINITY, f64::INFINITY),
+        dynamics: None,
+    });
+    let opts = SolverOptions {
+        tolerance: crate::integrate::Tolerance {
+            rtol: 1e-9,
+            atol: 1e-9,
+        },
+        ..SolverOptions::default()
+    };
+    let mut plant = Plant::new(net, channels, &[0.0, 0.0], opts).unwrap_or_else(|e| panic!("{e}"));
+    let mut events = Vec::new();
+    for tick in 1..=1000 {
+        events.extend(plant.begin_tick().unwrap());
+        events.extend(plant.step_to(tick as f64 * 1e-3).unwrap());
+    }
+    let count = |word: &'static str| {
+        events
+            .iter()
+            .filter(|e| e.kind == PlantEventKind::Force(word))
+            .count()
+    };
+    let lash = EventElement::Force(crate::network::ForceId::new(1));
+    assert!(count("contact_forward") >= 2, "{events:?}");
+    assert!(count("contact_backward") >= 2, "{events:?}");
+    assert!(count("separation") >= 4, "{events:?}");
+    assert!(
+        events
+            .iter()
+            .filter(|e| matches!(e.kind, PlantEventKind::Force(_)))
+            .all(|e| e.element == lash)
+    );
+    assert!(
+        events
+            .iter()
+            .any(|e| e.kind == PlantEventKind::Lock && e.element.friction().is_some()),
+        "{events:?}"
+    );
+    let balance = plant.energy_balance();
+    let lost = |name: &str| balance.losses_j.iter().find(|l| l.0 == name).unwrap().1;
+    assert!(lost("lash") > 0.0 && lost("brake") > 0.0, "{balance:?}");
+    assert!(balance.source_work_j > 1.0, "{balance:?}");
+    assert!(balance.relative_residual < 1e-7, "{balance:?}");
+    eprintln!(
+        "{} events; residual {:.3e} J of {:.3e} J brought in (relative {:.2e})",
+        events.len(),
+        balance.residual_j,
+        balance.source_work_j,
+        balance.relative_residual
+    );
 }

@@ -24,6 +24,13 @@ pub struct ElasticShaftSpec {
     /// Gear ratio between the shaft's far end and member `b`.
     #[serde(default = "default_ratio")]
     pub ratio: f64,
+    /// Twist at the start, rad (0 when not given).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub initial_twist_rad: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 fn default_ratio() -> f64 {
@@ -48,6 +55,9 @@ impl Part for ElasticShaftSpec {
         if self.damping_Nms_per_rad < 0.0 {
             return Err(ctx.err("damping_Nms_per_rad", "expected a damping >= 0 N·m·s/rad"));
         }
+        if !self.initial_twist_rad.is_finite() {
+            return Err(ctx.err("initial_twist_rad", "expected a finite twist in rad"));
+        }
         ctx.add_force(ElasticShaft {
             name: self.name.clone(),
             a: a.index(),
@@ -55,7 +65,7 @@ impl Part for ElasticShaftSpec {
             ratio: self.ratio,
             stiffness: self.stiffness_Nm_per_rad,
             damping: self.damping_Nms_per_rad,
-            initial_twist_rad: 0.0,
+            initial_twist_rad: self.initial_twist_rad,
         });
         Ok(())
     }

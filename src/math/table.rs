@@ -253,7 +253,10 @@ impl LevelTable {
     pub fn eval(&self, level: f64, x: f64) -> f64 {
         let l = &self.levels;
         let last = l.len() - 1;
-        if level <= l[0] {
+        // A NaN level (a state that has blown up, which the plant reports as such) reads the
+        // first curve rather than indexing below it: `!(level > l0)`, not `level <= l0`.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !(level > l[0]) {
             return self.curves[0].eval(x);
         }
         if level >= l[last] {
@@ -328,6 +331,7 @@ mod tests {
         let f = LevelTable::new(vec![(1.0, hi), (0.0, lo)]).unwrap();
         assert_eq!(f.eval(0.5, 4.0), 0.5 * 4.0 + 0.5 * 20.0);
         assert_eq!(f.eval(2.0, 4.0), 20.0);
+        assert_eq!(f.eval(f64::NAN, 4.0), 4.0);
     }
 
     #[test]

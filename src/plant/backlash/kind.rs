@@ -5,6 +5,7 @@
 use super::ElastoBacklash;
 use crate::scene::error::SceneError;
 use crate::scene::part::{Part, PartCtx};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// An elastic backlash between `a` and `b`: a dead band of total width `lash_rad` in series with
@@ -12,7 +13,7 @@ use serde::{Deserialize, Serialize};
 /// `Modelica.Mechanics.Rotational.Components.ElastoBacklash` (see [`ElastoBacklash`]). The far
 /// end may sit behind a gear of `ratio`; a member held by a `Ground` coupling makes it a
 /// backlash against the housing.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename = "ElastoBacklash", deny_unknown_fields)]
 pub struct ElastoBacklashSpec {
     /// Part name.

@@ -1,6 +1,10 @@
 //! Broken variants of the default scene: each must be rejected, never panic, and the error must
 //! say where (line and column of the offending text), in which field, and what was expected.
 
+mod support {
+    pub mod scratch;
+}
+
 use shiftlab::scene::SceneError;
 use shiftlab::sim::Simulation;
 
@@ -704,9 +708,7 @@ fn a_start_speed_the_couplings_contradict() {
 #[cfg(unix)]
 #[test]
 fn a_gain_table_is_only_a_regular_ron_file() {
-    let dir = std::env::temp_dir().join(format!("shiftlab_tables_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::scratch::scratch("shiftlab_tables", "fifo");
     let scheduled = include_str!("../scenes/jeep_wj_45rfe_1_2_scheduled.ron");
     let fifo = dir.join("fifo.ron");
     let status = std::process::Command::new("mkfifo")

@@ -5,6 +5,10 @@
 //! torque balances the damper's; the controller's column holds what it computed at each tick. The
 //! whole CLI runs the scene from a one-function `main`'s call.
 
+mod support {
+    pub mod scratch;
+}
+
 use bevy_ecs::prelude::*;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -297,9 +301,7 @@ fn the_scene_schema_of_a_composition_with_the_plugin_offers_its_kinds() {
 
 #[test]
 fn the_whole_cli_runs_the_plugin_scene_from_one_call() {
-    let dir = std::env::temp_dir().join(format!("shiftlab-external-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::scratch::scratch("shiftlab_external", "cli");
     let scene_file = dir.join("hold.ron");
     let hold =
         r#"SpeedHold(member: "J", torque: "drive_Nm", target_rad_s: 20.0, kp_Nm_per_rad_s: 5.0)"#;

@@ -3,16 +3,17 @@
 //! set over several row groups, and for a sweep and its merge.
 #![cfg(feature = "parquet")]
 
+mod support {
+    pub mod scratch;
+}
+
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::{Field, RowAccessor};
 use shiftlab::batch::{CaseResult, Figures, Status, SweepOptions, SweepSpec, merge, run_sweep};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn out(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_parquet_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn out(name: &str) -> support::scratch::Scratch {
+    support::scratch::scratch("shiftlab_parquet", name)
 }
 
 /// The fields of one CSV line (quoted fields as `results.csv` writes them).
@@ -176,7 +177,7 @@ fn a_sweep_and_its_merge_write_results_parquet() {
     .unwrap();
     let dir = out("sweep");
     let opts = SweepOptions {
-        out: dir.clone(),
+        out: dir.to_path_buf(),
         jobs: 2,
         shard: (0, 1),
         resume: false,
@@ -193,7 +194,7 @@ fn a_sweep_and_its_merge_write_results_parquet() {
     assert!(rows[2].1[1..].iter().any(|v| v.is_finite()));
 
     let merged = out("merged");
-    assert_eq!(merge(std::slice::from_ref(&dir), &merged).unwrap(), 3);
+    assert_eq!(merge(&[dir.to_path_buf()], &merged).unwrap(), 3);
     let again = same_rows(&merged);
     assert_eq!(again.len(), rows.len());
     for (a, b) in again.iter().zip(&rows) {

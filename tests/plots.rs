@@ -2,19 +2,19 @@
 //! SVGs that parse as XML with the series they should have, and degenerate traces (empty,
 //! constant, NaN/inf) do not panic.
 
-use std::path::{Path, PathBuf};
+mod support {
+    pub mod scratch;
+}
+
+use std::path::Path;
 
 use shiftlab::output::plots::{Series, line_chart, write_run_plots};
 use shiftlab::output::{PhaseInterval, Trace};
 
 const PNG_MAGIC: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
 
-/// A fresh directory under the system temp dir, unique per test and process.
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_plots_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn temp_dir(name: &str) -> support::scratch::Scratch {
+    support::scratch::scratch("shiftlab_plots", name)
 }
 
 fn phase(name: &str, start_s: f64, end_s: f64) -> PhaseInterval {

@@ -2,18 +2,19 @@
 //! launch, the clutch panel's capacity against the law, and one colour per run across the
 //! comparison's figures (read back from the SVGs).
 
+mod support {
+    pub mod scratch;
+}
+
 use shiftlab::app::App;
 use shiftlab::output::compare::{Compared, write_plots};
 use shiftlab::output::shift_plots::{capacity, shift_windows, write_shift_plots};
 use shiftlab::sim::{RunResult, Simulation};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_report_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn temp_dir(name: &str) -> support::scratch::Scratch {
+    support::scratch::scratch("shiftlab_report", name)
 }
 
 fn run(app: &App, scene: &str) -> (shiftlab::scene::Scene, RunResult) {

@@ -6,6 +6,7 @@
 
 mod support {
     pub mod fuzz;
+    pub mod scratch;
 }
 
 use rand::SeedableRng;
@@ -90,11 +91,8 @@ fn mutated_scenes_never_panic() {
 }
 
 /// A scratch folder of this test process.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_fuzz_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
+fn scratch(name: &str) -> support::scratch::Scratch {
+    support::scratch::scratch("shiftlab_fuzz", name)
 }
 
 /// `depth` open brackets of each kind RON has, in turn, after `prefix`.

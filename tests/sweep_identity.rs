@@ -2,6 +2,10 @@
 //! `--resume` continues only the same scene, spec and shard, and `merge` takes only a complete
 //! shard set of one sweep, every shard finished.
 
+mod support {
+    pub mod scratch;
+}
+
 use shiftlab::batch::runner::journal_path;
 use shiftlab::batch::{SweepOptions, SweepSpec, merge, run_sweep};
 use shiftlab::scene::Scene;
@@ -36,10 +40,8 @@ fn spec(masses: &str) -> SweepSpec {
     spec
 }
 
-fn out(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_identity_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+fn out(name: &str) -> support::scratch::Scratch {
+    support::scratch::unmade("shiftlab_identity", name)
 }
 
 fn options(dir: &Path, shard: (usize, usize), resume: bool) -> SweepOptions {
@@ -110,13 +112,14 @@ fn super_spec() -> SweepSpec {
 #[test]
 fn merge_takes_only_a_complete_finished_shard_set_of_one_sweep() {
     let (base, spec) = (scene(), spec(MASSES));
-    let shards: Vec<PathBuf> = (0..3)
+    let shard_dirs: Vec<_> = (0..3)
         .map(|i| {
             let dir = out(&format!("shard{i}"));
             sweep(&base, &spec, &options(&dir, (i, 3), false)).unwrap();
             dir
         })
         .collect();
+    let shards: Vec<PathBuf> = shard_dirs.iter().map(|d| d.to_path_buf()).collect();
     let merged = out("merged");
     let refused = |dirs: &[PathBuf], says: &str| {
         let e = merge(dirs, &merged).unwrap_err();
@@ -133,7 +136,7 @@ fn merge_takes_only_a_complete_finished_shard_set_of_one_sweep() {
     let foreign = out("foreign");
     sweep(&other, &spec, &options(&foreign, (2, 3), false)).unwrap();
     refused(
-        &[shards[0].clone(), shards[1].clone(), foreign],
+        &[shards[0].clone(), shards[1].clone(), foreign.to_path_buf()],
         "another sweep",
     );
     // An unfinished shard: a case cut from its journal.
@@ -144,11 +147,11 @@ fn merge_takes_only_a_complete_finished_shard_set_of_one_sweep() {
     }
     let journal = std::fs::read_to_string(journal_path(&shards[0])).unwrap();
     std::fs::write(journal_path(&cut), journal.lines().next().unwrap()).unwrap();
-    refused(&[cut, shards[1].clone(), shards[2].clone()], "shard 1/3 in");
+    refused(
+        &[cut.to_path_buf(), shards[1].clone(), shards[2].clone()],
+        "shard 1/3 in",
+    );
     assert_eq!(merge(&shards, &merged).unwrap(), 4);
     // The merged folder is one whole sweep: it merges on its own.
-    assert_eq!(
-        merge(std::slice::from_ref(&merged), &out("again")).unwrap(),
-        4
-    );
+    assert_eq!(merge(&[merged.to_path_buf()], &out("again")).unwrap(), 4);
 }

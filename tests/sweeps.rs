@@ -2,6 +2,10 @@
 //! repeats no finished case and loses none, a failing case is recorded and the sweep completes,
 //! and merged shards equal the unsharded run.
 
+mod support {
+    pub mod scratch;
+}
+
 use shiftlab::batch::cases::{case_count, case_values, shard_ids};
 use shiftlab::batch::runner::journal_path;
 use shiftlab::batch::{GainTable, Status, SweepOptions, SweepSpec, best_per_load_case, run_sweep};
@@ -44,10 +48,8 @@ const SPEC: &str = r#"(
     ],
 )"#;
 
-fn out(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_sweeps_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+fn out(name: &str) -> support::scratch::Scratch {
+    support::scratch::unmade("shiftlab_sweeps", name)
 }
 
 fn options(dir: &Path, jobs: usize, shard: (usize, usize), resume: bool) -> SweepOptions {
@@ -102,7 +104,7 @@ fn merged_shards_equal_the_unsharded_run_for_any_jobs() {
         results(&single),
         "1 job and 2 jobs agree bit for bit"
     );
-    let shards: Vec<PathBuf> = (0..3)
+    let shard_dirs: Vec<_> = (0..3)
         .map(|i| {
             let dir = out(&format!("shard{i}"));
             let r = sweep(&base, &spec, &options(&dir, 1, (i, 3), false)).unwrap();
@@ -110,6 +112,7 @@ fn merged_shards_equal_the_unsharded_run_for_any_jobs() {
             dir
         })
         .collect();
+    let shards: Vec<PathBuf> = shard_dirs.iter().map(|d| d.to_path_buf()).collect();
     let merged = out("merged");
     assert_eq!(shiftlab::batch::merge(&shards, &merged).unwrap(), 6);
     assert_eq!(results(&merged), results(&whole));

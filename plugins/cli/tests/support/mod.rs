@@ -8,12 +8,13 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// An empty scratch folder of this test process, named `name`.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shiftlab_cli_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+#[path = "../../../../tests/support/scratch.rs"]
+mod scratch_folder;
+pub use scratch_folder::Scratch;
+
+/// An empty scratch folder of this test process, named `name` (removed when the test passes).
+pub fn scratch(name: &str) -> Scratch {
+    scratch_folder::scratch("shiftlab_cli", name)
 }
 
 /// The `*.ron` files in `dir`, sorted.

@@ -4,30 +4,15 @@
 
 mod support {
     pub mod scratch;
+    pub mod sweep;
 }
 
 use shiftlab::batch::runner::journal_path;
-use shiftlab::batch::{SweepOptions, SweepSpec, merge, run_sweep};
+use shiftlab::batch::{SweepOptions, SweepSpec, merge};
 use shiftlab::scene::Scene;
 use std::path::{Path, PathBuf};
 
-/// [`run_sweep`] with the core composition.
-fn sweep(
-    base: &Scene,
-    spec: &SweepSpec,
-    opts: &SweepOptions,
-) -> std::io::Result<shiftlab::batch::SweepReport> {
-    run_sweep(&shiftlab::App::new(), base, spec, opts)
-}
-
-fn scene() -> Scene {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_45rfe_1_2_closed_loop.ron");
-    shiftlab::App::new()
-        .load_file(&path)
-        .expect("scene loads")
-        .scene
-}
+use support::sweep::{scene, sweep};
 
 /// Four cases of 50 ms (a sweep's machinery, not its figures, is tested here).
 fn spec(masses: &str) -> SweepSpec {

@@ -4,31 +4,15 @@
 
 mod support {
     pub mod scratch;
+    pub mod sweep;
 }
 
 use shiftlab::batch::cases::{case_count, case_values, shard_ids};
 use shiftlab::batch::runner::journal_path;
-use shiftlab::batch::{GainTable, Status, SweepOptions, SweepSpec, best_per_load_case, run_sweep};
-use shiftlab::scene::Scene;
+use shiftlab::batch::{GainTable, Status, SweepOptions, SweepSpec, best_per_load_case};
 use std::path::{Path, PathBuf};
 
-/// [`run_sweep`] with the core composition.
-fn sweep(
-    base: &Scene,
-    spec: &SweepSpec,
-    opts: &SweepOptions,
-) -> std::io::Result<shiftlab::batch::SweepReport> {
-    run_sweep(&shiftlab::App::new(), base, spec, opts)
-}
-
-fn scene() -> Scene {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/jeep_wj_45rfe_1_2_closed_loop.ron");
-    shiftlab::App::new()
-        .load_file(&path)
-        .expect("scene loads")
-        .scene
-}
+use support::sweep::{scene, sweep};
 
 fn spec(text: &str) -> SweepSpec {
     let spec: SweepSpec = shiftlab::scene::parse_ron("<test spec>", text).expect("spec parses");

@@ -9,12 +9,20 @@ use std::ops::Index;
 /// vehicle body (mass in kg, speed in m/s).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Member {
-    /// Name in the scene; the trace column is `<name>_speed_rad_s`.
+    /// Name in the scene; the trace column is [`Member::speed_column`].
     pub name: String,
     /// Inertia, kg·m² (or mass, kg, for a translating body).
     pub inertia: f64,
     /// True for a translating body (speed in m/s).
     pub translating: bool,
+}
+
+impl Member {
+    /// The trace column of its speed: `<name>_speed_rad_s`, `<name>_speed_m_s` for a body.
+    pub fn speed_column(&self) -> String {
+        let unit = if self.translating { "m_s" } else { "rad_s" };
+        format!("{}_speed_{unit}", self.name)
+    }
 }
 
 /// A rigid coupling: the linear speed constraint `Σ coefficient·ω_member = 0`.

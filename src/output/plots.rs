@@ -1063,6 +1063,12 @@ fn draw_legend<DB: DrawingBackend>(
         entries.len()
     };
 
+    // A legend sample: a solid path, or a dashed one of (dash, gap) pixels.
+    let stroke =
+        |sample: Vec<(i32, i32)>, dashes: Option<(u32, u32)>, style: ShapeStyle| match dashes {
+            Some((dash, gap)) => area.draw(&DashedPathElement::new(sample, dash, gap, style)),
+            None => area.draw(&PathElement::new(sample, style)),
+        };
     let mut y = top;
     let mut previous_group = 0;
     for entry in &entries[..shown] {
@@ -1079,16 +1085,7 @@ fn draw_legend<DB: DrawingBackend>(
         match entry {
             LegendEntry::Line(_, colour, dashed) => {
                 let sample = vec![(x0, y), (x0 + sample_w, y)];
-                if *dashed {
-                    area.draw(&DashedPathElement::new(
-                        sample,
-                        8,
-                        5,
-                        colour.stroke_width(3),
-                    ))?;
-                } else {
-                    area.draw(&PathElement::new(sample, colour.stroke_width(3)))?;
-                }
+                stroke(sample, dashed.then_some((8, 5)), colour.stroke_width(3))?;
             }
             LegendEntry::Dots(_, colour) => {
                 for dx in [6, 15, 24] {
@@ -1106,16 +1103,7 @@ fn draw_legend<DB: DrawingBackend>(
             LegendEntry::Marker(_, colour, dashed) => {
                 let mid = x0 + sample_w / 2;
                 let sample = vec![(mid, y - 9), (mid, y + 9)];
-                if *dashed {
-                    area.draw(&DashedPathElement::new(
-                        sample,
-                        4,
-                        3,
-                        colour.stroke_width(2),
-                    ))?;
-                } else {
-                    area.draw(&PathElement::new(sample, colour.stroke_width(2)))?;
-                }
+                stroke(sample, dashed.then_some((4, 3)), colour.stroke_width(2))?;
             }
         }
         let text = fit_text(label, LEGEND_TEXT_SIZE, max_text_w);

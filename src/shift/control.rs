@@ -382,6 +382,18 @@ impl PartEntities {
         }
     }
 
+    /// Gives `entity`, the part `handle` stands for, a readout unless it has one; true if it gave
+    /// one. The plant step writes the readouts of only these entities, so a part nobody reads
+    /// costs nothing per tick.
+    pub(crate) fn keep_readout(world: &mut World, entity: Entity, handle: PartHandle) -> bool {
+        if world.entity(entity).contains::<Readout>() {
+            return false;
+        }
+        let readout = world.resource::<PartEntities>().readout_of(handle);
+        world.entity_mut(entity).insert(readout);
+        true
+    }
+
     /// The friction elements' ids, in network order.
     pub fn friction_ids(&self) -> impl Iterator<Item = FrictionId> + use<> {
         (0..self.frictions.len()).map(FrictionId::new)
@@ -440,13 +452,9 @@ impl SpawnCtx<'_> {
         self.keep_readout(e, PartHandle::Force(id))
     }
 
-    /// Gives `entity` a readout (if no use gave it one before): the plant step writes the
-    /// readouts of only these entities, so a part nobody reads costs nothing per tick.
+    /// `entity` with its readout kept ([`PartEntities::keep_readout`]).
     fn keep_readout(&mut self, entity: Entity, handle: PartHandle) -> Entity {
-        if !self.world.entity(entity).contains::<Readout>() {
-            let readout = self.parts().readout_of(handle);
-            self.world.entity_mut(entity).insert(readout);
-        }
+        PartEntities::keep_readout(self.world, entity, handle);
         entity
     }
 

@@ -137,47 +137,36 @@ impl Simulation {
 
     /// The quantity of this name (see [`Quantity`] for the names), if the plant has one.
     pub fn quantity(&self, name: &str) -> Option<Quantity> {
-        if name == "time_s" {
-            return Some(Quantity::Time);
-        }
-        let plant = &self.world.resource::<PlantRes>().0;
-        let net = plant.network();
-        let speed = net.members().iter().position(|m| {
-            let unit = if m.translating {
-                "_speed_m_s"
-            } else {
-                "_speed_rad_s"
-            };
-            name.strip_suffix(unit) == Some(m.name.as_str())
-        });
-        if let Some(i) = speed {
-            return Some(Quantity::Speed(MemberId::new(i)));
-        }
-        if let Some(c) = plant.channels().find(name) {
-            return Some(Quantity::Channel(c));
-        }
-        plant
-            .output_names()
-            .iter()
-            .position(|n| n == name)
-            .map(Quantity::Output)
+        self.quantities()
+            .into_iter()
+            .find_map(|(n, q)| (n == name).then_some(q))
     }
 
     /// Every name [`Simulation::quantity`] knows, in the order of [`Quantity`]'s kinds.
     pub fn quantity_names(&self) -> Vec<String> {
+        self.quantities().into_iter().map(|(n, _)| n).collect()
+    }
+
+    /// Every readable quantity with its name: time, member speeds, channels, outputs.
+    fn quantities(&self) -> Vec<(String, Quantity)> {
         let plant = &self.world.resource::<PlantRes>().0;
-        let mut names = vec!["time_s".to_string()];
-        names.extend(plant.network().members().iter().map(|m| {
-            let unit = if m.translating {
-                "_speed_m_s"
-            } else {
-                "_speed_rad_s"
-            };
-            format!("{}{unit}", m.name)
-        }));
-        names.extend(plant.channels().iter().map(|c| c.name.clone()));
-        names.extend(plant.output_names());
-        names
+        let speeds = plant.network().members().iter().enumerate();
+        let channels = plant.channels().iter().map(|c| c.name.clone());
+        std::iter::once(("time_s".to_string(), Quantity::Time))
+            .chain(speeds.map(|(i, m)| (m.speed_column(), Quantity::Speed(MemberId::new(i)))))
+            .chain(
+                channels
+                    .enumerate()
+                    .map(|(i, n)| (n, Quantity::Channel(ChannelId(i)))),
+            )
+            .chain(
+                plant
+                    .output_names()
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, n)| (n, Quantity::Output(i))),
+            )
+            .collect()
     }
 
     /// The value of `q` at the end of the last tick.
@@ -204,9 +193,7 @@ impl Simulation {
             .iter(&self.world)
             .find(|(_, n, _)| n.0 == name)
             .map(|(e, _, h)| (e, *h))?;
-        if !self.world.entity(entity).contains::<Readout>() {
-            let readout = self.world.resource::<PartEntities>().readout_of(handle);
-            self.world.entity_mut(entity).insert(readout);
+        if PartEntities::keep_readout(&mut self.world, entity, handle) {
             super::world::refresh_readouts(&mut self.world);
         }
         Some(entity)

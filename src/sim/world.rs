@@ -108,13 +108,7 @@ impl Simulation {
         let (parts, force_starts, friction_start) = spawn_parts(&mut world, &plant);
         let mut recording = Recording::new(record_every as u64);
         let net = plant.network();
-        let speeds = recording.columns(net.members().iter().map(|m| {
-            if m.translating {
-                format!("{}_speed_m_s", m.name)
-            } else {
-                format!("{}_speed_rad_s", m.name)
-            }
-        }));
+        let speeds = recording.columns(net.members().iter().map(|m| m.speed_column()));
         let channel_columns = recording.columns(plant.channels().iter().map(|c| c.name.clone()));
         let output_names = plant.output_names();
         let outputs = recording.columns(output_names.iter().cloned());

@@ -339,3 +339,145 @@ fn non_finite_values_are_rejected_when_the_spec_is_read() {
         assert!(e.message.contains(says), "{text}: {e}");
     }
 }
+
+#[test]
+fn given_candidates_run_first_and_the_drawn_ones_keep_their_values() {
+    let drawn = spec(
+        r#"(sampling: LatinHypercube(count: 5, seed: 3),
+            load_cases: [(path: "m", values: List([1.0, 2.0]))],
+            parameters: [(path: "a", values: Range(from: 0.0, to: 1.0, steps: 0)),
+                         (path: "b", values: Range(from: -5.0, to: 5.0, steps: 0))])"#,
+    );
+    let mut given = drawn.clone();
+    given.candidates = vec![vec![7.0, 70.0], vec![8.0, 80.0]];
+    given.validate().unwrap();
+    assert_eq!(case_count(&given), 2 * 7);
+    for load in 0..2 {
+        let m = [1.0, 2.0][load];
+        assert_eq!(case_values(&given, load * 7), vec![m, 7.0, 70.0]);
+        assert_eq!(case_values(&given, load * 7 + 1), vec![m, 8.0, 80.0]);
+        for k in 0..5 {
+            assert_eq!(
+                case_values(&given, load * 7 + 2 + k),
+                case_values(&drawn, load * 5 + k)
+            );
+        }
+    }
+    let mut short = drawn.clone();
+    short.candidates = vec![vec![1.0]];
+    let e = short.validate().unwrap_err();
+    assert!(e.contains("candidates[0] has 1 values"), "{e}");
+}
+
+/// A row of load case `load` and candidate `k` (of `per_load`) with cost `cost` under an
+/// objective of unit scales and no after-lock window, shifting in `shift_s`.
+fn row(
+    load: usize,
+    k: usize,
+    per_load: usize,
+    cost: f64,
+    shift_s: f64,
+) -> shiftlab::batch::CaseResult {
+    let mut figures = shiftlab::batch::Figures::missing();
+    figures.jerk_shift = cost;
+    figures.energy_shift_J = 0.0;
+    figures.shift_time_s = shift_s;
+    shiftlab::batch::CaseResult {
+        id: load * per_load + k,
+        params: vec![load as f64, k as f64],
+        status: Status::Ok,
+        error: None,
+        figures,
+    }
+}
+
+#[test]
+fn the_neighbour_weight_picks_a_candidate_good_around_its_load_case() {
+    let mut spec = spec(
+        r#"(load_cases: [(path: "m", values: List([1.0, 2.0, 3.0]))],
+            parameters: [(path: "a", values: List([0.0, 1.0]))],
+            objective: (jerk_scale_m2_s5: 1.0, energy_scale_J: 1.0, include_after_lock: false))"#,
+    );
+    // Candidate 0 is best in the middle load case alone, candidate 1 across all three.
+    let mut rows = vec![];
+    for (load, costs) in [[1.0, 0.6], [0.5, 0.6], [1.0, 0.6]].iter().enumerate() {
+        for (k, c) in costs.iter().enumerate() {
+            rows.push(row(load, k, 2, *c, 0.3));
+        }
+    }
+    let pick = |spec: &SweepSpec, rows: &[shiftlab::batch::CaseResult], limits: &[f64]| {
+        shiftlab::batch::best_per_load_case_within(
+            spec,
+            spec.objective.as_ref().unwrap(),
+            rows,
+            limits,
+        )
+        .iter()
+        .map(|b| (b.load_case, b.id % 2, b.cost))
+        .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        pick(&spec, &rows, &[]),
+        vec![(0, 1, 0.6), (1, 0, 0.5), (2, 1, 0.6)]
+    );
+    spec.objective.as_mut().unwrap().neighbour_weight = 1.0;
+    // Middle: candidate 0 scores (0.5 + 1 + 1)/3, candidate 1 scores 0.6; the cost reported is
+    // the load case's own.
+    assert_eq!(
+        pick(&spec, &rows, &[]),
+        vec![(0, 1, 0.6), (1, 1, 0.6), (2, 1, 0.6)]
+    );
+    // Candidate 1 too slow for load case 2's limit: it is no candidate there, so not in the
+    // middle either (a neighbour with a candidate must admit it); load case 2 takes candidate 0.
+    rows[5].figures.shift_time_s = 0.5;
+    assert_eq!(
+        pick(&spec, &rows, &[1.0, 1.0, 0.4]),
+        vec![(0, 1, 0.6), (1, 0, 0.5), (2, 0, 1.0)]
+    );
+    spec.objective.as_mut().unwrap().neighbour_weight = f64::NAN;
+    assert!(spec.validate().unwrap_err().contains("neighbour_weight"));
+}
+
+#[test]
+fn the_baseline_gives_each_load_case_its_own_shift_time_limit() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let open_loop = root.join("scenes/jeep_wj_45rfe_1_2.ron");
+    let spec = spec(&format!(
+        r#"(set: [(path: "solver.duration_s", value: 3.6)],
+            load_cases: [(path: "channels[throttle].signal.Constant", values: List([0.5, 1.0]))],
+            parameters: [(path: "transmission.shifts[0].actuator.torque_phase.slope_Nm_per_s",
+                          values: List([-4000.0]))],
+            objective: (jerk_scale_m2_s5: 1.0, energy_scale_J: 1.0,
+                        baseline: (scene: {:?}, margin_s: 0.1)))"#,
+        open_loop.display().to_string()
+    ));
+    let app = shiftlab::App::new();
+    let b = spec.objective.as_ref().unwrap().baseline.as_ref().unwrap();
+    let shifts = shiftlab::batch::baseline_shifts(&app, &spec, b).unwrap();
+    assert_eq!(shifts.len(), 2);
+    // Independently: the open-loop scene run at each throttle.
+    for (s, throttle) in shifts.iter().zip([0.5, 1.0]) {
+        let text = std::fs::read_to_string(&open_loop)
+            .unwrap()
+            .replace("Constant(0.75)", &format!("Constant({throttle:?})"))
+            .replace("duration_s: 6.0", "duration_s: 3.6");
+        let scene = app.load_str("open loop", &text).unwrap();
+        let result = shiftlab::sim::Simulation::new(scene.resolved).run();
+        let mut summary = app.summary(&scene.scene, &result);
+        summary.score_shift(0);
+        let direct = shiftlab::batch::Figures::from_summary(&summary).shift_time_s;
+        assert_eq!(s.load, vec![throttle]);
+        assert_eq!(s.shift_time_s, direct);
+        assert_eq!(s.limit_s, direct + 0.1);
+    }
+    // More throttle, a longer open-loop shift (0.44 s and 0.78 s at 9 s runs, docs/sweeps.md).
+    assert!(shifts[0].shift_time_s < shifts[1].shift_time_s);
+    // A baseline that lacks a path of the sweep is an error naming its file.
+    let mut bad = spec.clone();
+    bad.set.push(shiftlab::batch::Setting {
+        path: "no_such.field".into(),
+        value: 1.0,
+    });
+    let e = shiftlab::batch::baseline_shifts(&app, &bad, b).unwrap_err();
+    assert!(e.contains("jeep_wj_45rfe_1_2.ron"), "{e}");
+}

@@ -43,7 +43,8 @@ pub fn checked_case_count(spec: &SweepSpec) -> Result<usize, String> {
     let sampled = match spec.sampling {
         Sampling::Grid => grid_count(&spec.parameters),
         Sampling::Random { count, .. } | Sampling::LatinHypercube { count, .. } => Some(count),
-    };
+    }
+    .and_then(|n| n.checked_add(spec.candidates.len()));
     let total = grid_count(&spec.load_cases).and_then(|loads| loads.checked_mul(sampled?));
     match total {
         Some(n) if n <= MAX_CASES => Ok(n),
@@ -86,11 +87,13 @@ fn count_formula(spec: &SweepSpec) -> String {
     factors.join(" × ")
 }
 
+/// Candidates per load case: the given ones, then the sampled ones.
 fn sampled_count(spec: &SweepSpec) -> usize {
-    match spec.sampling {
+    let drawn = match spec.sampling {
         Sampling::Grid => grid_count(&spec.parameters).unwrap_or(usize::MAX),
         Sampling::Random { count, .. } | Sampling::LatinHypercube { count, .. } => count,
-    }
+    };
+    drawn.saturating_add(spec.candidates.len())
 }
 
 /// Grid values of `params` at flat index `id` (the last parameter varies fastest).
@@ -159,6 +162,11 @@ impl<'s> Sampler<'s> {
 
     fn sampled_values(&self, id: usize) -> Vec<f64> {
         let spec = self.spec;
+        // The given candidates come first; the sampled ones are numbered after them.
+        if let Some(given) = spec.candidates.get(id) {
+            return given.clone();
+        }
+        let id = id - spec.candidates.len();
         match spec.sampling {
             Sampling::Grid => grid_values(&spec.parameters, id),
             Sampling::Random { seed, .. } => spec

@@ -1,6 +1,7 @@
 //! Headless batch runs: parameter sweeps over a scene, parallel over cases (one World per case),
 //! reproducible (case id → parameters is a pure function), resumable and shardable.
 
+pub mod baseline;
 pub mod best;
 pub mod cases;
 pub mod identity;
@@ -12,7 +13,8 @@ pub mod runner;
 pub mod spec;
 
 pub use crate::scene::schedule::{GainEntry, GainTable};
-pub use best::{Best, best_per_load_case, gain_table};
+pub use baseline::{BaselineShift, baseline_shifts};
+pub use best::{Best, best_per_load_case, best_per_load_case_within, gain_table};
 pub use results::{CaseResult, Figures, Status};
 pub use runner::{
     SweepOptions, SweepReport, check_sweep, merge, merge_into, run_case, run_sweep, run_sweep_in,

@@ -111,10 +111,13 @@ fn front_box(front: &[(f64, f64)]) -> Option<((f64, f64), (f64, f64))> {
 /// The Pareto plot is scaled to the front without its unstable end (see [`front_box`] and the
 /// cap below); with an objective in the spec,
 /// the winner of each load case (its lowest cost) is drawn as a large dot and named in the
-/// legend. The `vs_` plots name their parameter in words with its unit ([`readable_name`]).
+/// legend (`limits_s`: each load case's shift-time limit, as for
+/// [`crate::batch::best_per_load_case_within`]). The `vs_` plots name their parameter in words
+/// with its unit ([`readable_name`]).
 pub fn write_sweep_plots(
     spec: &SweepSpec,
     rows: &[CaseResult],
+    limits_s: &[f64],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, PlotError> {
     let ok: Vec<&CaseResult> = rows.iter().filter(|r| r.status == Status::Ok).collect();
@@ -136,7 +139,7 @@ pub fn write_sweep_plots(
         .objective
         .as_ref()
         .map(|objective| {
-            crate::batch::best_per_load_case(spec, objective, rows)
+            crate::batch::best_per_load_case_within(spec, objective, rows, limits_s)
                 .iter()
                 .map(|b| (b.id, point(by_id(b.id))))
                 .collect()
@@ -372,7 +375,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("shiftlab_sweep_plots_{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
-        let written = write_sweep_plots(&spec, &rows, &dir).unwrap();
+        let written = write_sweep_plots(&spec, &rows, &[], &dir).unwrap();
         assert_eq!(
             written.len(),
             4,

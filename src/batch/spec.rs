@@ -22,6 +22,11 @@ pub struct SweepSpec {
     pub load_cases: Vec<ParameterSpec>,
     /// The varied parameters (e.g. controller gains), sampled by `sampling`.
     pub parameters: Vec<ParameterSpec>,
+    /// Candidates given by value, run in every load case before the sampled ones (e.g. the
+    /// current tuning, so that a calibration can only improve on it): one value per parameter,
+    /// in `parameters` order.
+    #[serde(default)]
+    pub candidates: Vec<Vec<f64>>,
     /// How to rank cases: with it the sweep writes the best case of each load case.
     #[serde(default)]
     pub objective: Option<Objective>,
@@ -72,9 +77,36 @@ pub struct Objective {
     /// Longest acceptable shift (torque-phase start to lock), s.
     #[serde(default)]
     pub max_shift_time_s: Option<f64>,
+    /// A shift-time limit per load case from another scene (e.g. open loop): a candidate that
+    /// shifts slower than that scene in the same load case, plus a margin, is no candidate.
+    #[serde(default)]
+    pub baseline: Option<Baseline>,
     /// Count the jerk of the settling window after the lock too.
     #[serde(default = "yes")]
     pub include_after_lock: bool,
+    /// Weight of each neighbouring load case (one grid step away on any axes) when a load
+    /// case's candidate is picked. 0 (the default): the cheapest candidate of the load case
+    /// alone. Above 0: a candidate must also be one in every neighbour where any candidate is,
+    /// and the score is the weighted mean of its costs there and in the load case (weight 1):
+    /// a gain set good around its grid point, not only at it, which is what a scene between the
+    /// grid points gets from the nearest entry.
+    #[serde(default)]
+    pub neighbour_weight: f64,
+}
+
+/// The scene whose shift time, in each load case, bounds the candidates' (see
+/// [`Objective::baseline`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)] // names carry their units
+pub struct Baseline {
+    /// The scene file, relative to the working directory (as the sweep's own scene). It runs
+    /// with the sweep's fixed settings and each load case's values, so their paths must exist
+    /// in it too.
+    pub scene: String,
+    /// How much slower than the baseline a candidate may shift, s (≥ 0).
+    #[serde(default)]
+    pub margin_s: f64,
 }
 
 fn yes() -> bool {
@@ -88,6 +120,12 @@ fn one() -> f64 {
 impl Objective {
     /// The cost of a case's figures; `None` when the case is no candidate.
     pub fn cost(&self, f: &super::results::Figures) -> Option<f64> {
+        self.cost_within(f, f64::INFINITY)
+    }
+
+    /// [`Objective::cost`] with the load case's own shift-time limit `limit_s` (s; infinite for
+    /// none) besides `max_shift_time_s`.
+    pub fn cost_within(&self, f: &super::results::Figures, limit_s: f64) -> Option<f64> {
         let jerk = if self.include_after_lock {
             f.jerk_shift + f.jerk_after_lock
         } else {
@@ -95,7 +133,8 @@ impl Objective {
         };
         let c = self.jerk_weight * jerk / self.jerk_scale_m2_s5
             + self.energy_weight * f.energy_shift_J / self.energy_scale_J;
-        let in_time = self.max_shift_time_s.is_none_or(|t| f.shift_time_s <= t);
+        let in_time = self.max_shift_time_s.is_none_or(|t| f.shift_time_s <= t)
+            && (limit_s.is_infinite() || f.shift_time_s <= limit_s);
         (c.is_finite() && in_time).then_some(c)
     }
 }
@@ -223,6 +262,36 @@ impl SweepSpec {
         for p in &self.load_cases {
             if let Values::Range { steps: 0, .. } = p.values {
                 return Err(format!("{}: a load-case range needs steps >= 1", p.path));
+            }
+        }
+        if let Some(o) = &self.objective
+            && !(o.neighbour_weight >= 0.0 && o.neighbour_weight.is_finite())
+        {
+            return Err(format!(
+                "objective: neighbour_weight must be a finite number >= 0, got {}",
+                o.neighbour_weight
+            ));
+        }
+        if let Some(b) = self.objective.as_ref().and_then(|o| o.baseline.as_ref())
+            && !(b.margin_s >= 0.0 && b.margin_s.is_finite())
+        {
+            return Err(format!(
+                "objective: baseline.margin_s must be a finite time >= 0 in s, got {}",
+                b.margin_s
+            ));
+        }
+        for (k, c) in self.candidates.iter().enumerate() {
+            if c.len() != self.parameters.len() {
+                return Err(format!(
+                    "candidates[{k}] has {} values; it needs one per parameter ({})",
+                    c.len(),
+                    self.parameters.len()
+                ));
+            }
+            if let Some((i, x)) = c.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(format!(
+                    "candidates[{k}]: value {i} is {x}; every value must be a finite number"
+                ));
             }
         }
         if let Some(t) = self.objective.as_ref().and_then(|o| o.max_shift_time_s)

@@ -185,7 +185,7 @@ where
             shards,
             out,
             no_plots,
-        } => merge(&shards, &out, no_plots),
+        } => merge(app, &shards, &out, no_plots),
         Command::Compare {
             scenes,
             out,
@@ -558,7 +558,7 @@ fn sweep(
         report.seconds,
         report.results.display()
     );
-    sweep_outputs(&spec, &out, !no_plots);
+    sweep_outputs(app, &spec, &out, !no_plots);
     if report.interrupted {
         eprintln!(
             "interrupted: {} of {} cases are in {}; run again with --resume to finish",
@@ -581,24 +581,56 @@ fn sweep(
 
 /// What a sweep folder gets besides results.csv: the best case per load case and the gain table
 /// (with an objective), and the plots.
-fn sweep_outputs(spec: &crate::batch::SweepSpec, dir: &std::path::Path, plots: bool) {
+fn sweep_outputs(app: &App, spec: &crate::batch::SweepSpec, dir: &std::path::Path, plots: bool) {
     if !plots && spec.objective.is_none() {
         // Nothing to do that needs the rows in memory: results.csv is already written.
         return;
     }
     let rows = crate::batch::results::read_journal(&crate::batch::runner::journal_path(dir));
+    // The objective's baseline: each load case's shift-time limit.
+    let baseline = match spec.objective.as_ref().and_then(|o| o.baseline.as_ref()) {
+        Some(b) => match crate::batch::baseline_shifts(app, spec, b) {
+            Ok(shifts) => shifts,
+            Err(e) => {
+                eprintln!("warning: {e}; no best cases chosen");
+                return;
+            }
+        },
+        None => Vec::new(),
+    };
+    let limits: Vec<f64> = baseline.iter().map(|b| b.limit_s).collect();
     if let Some(objective) = &spec.objective {
-        let best = crate::batch::best_per_load_case(spec, objective, &rows);
+        let best = crate::batch::best_per_load_case_within(spec, objective, &rows, &limits);
         let table = crate::batch::gain_table(spec, &best);
         let columns = spec.columns();
+        let n_load = spec.load_cases.len();
+        for (k, b) in baseline.iter().enumerate() {
+            if !best.iter().any(|x| x.load_case == k) {
+                let load: Vec<String> = columns
+                    .iter()
+                    .zip(&b.load)
+                    .take(n_load)
+                    .map(|(c, v)| format!("{c} = {v:.6}"))
+                    .collect();
+                println!(
+                    "load case {k}: no candidate shifts within the baseline's {:.3} s + margin ({:.3} s): {}",
+                    b.shift_time_s,
+                    b.limit_s,
+                    load.join(", ")
+                );
+            }
+        }
         for b in &best {
             let values: Vec<String> = columns
                 .iter()
                 .zip(&b.params)
                 .map(|(c, v)| format!("{c} = {v:.6}"))
                 .collect();
+            let against = baseline.get(b.load_case).map_or(String::new(), |x| {
+                format!(" (baseline {:.3} s)", x.shift_time_s)
+            });
             println!(
-                "best of load case {} ({} candidates): case {}, cost {:.4}, jerk {:.2} m²/s⁵, clutch energy {:.2} kJ, shift {:.3} s: {}",
+                "best of load case {} ({} candidates): case {}, cost {:.4}, jerk {:.2} m²/s⁵, clutch energy {:.2} kJ, shift {:.3} s{against}: {}",
                 b.load_case,
                 b.candidates,
                 b.id,
@@ -624,7 +656,7 @@ fn sweep_outputs(spec: &crate::batch::SweepSpec, dir: &std::path::Path, plots: b
     if !plots {
         return;
     }
-    match crate::batch::plots::write_sweep_plots(spec, &rows, dir) {
+    match crate::batch::plots::write_sweep_plots(spec, &rows, &limits, dir) {
         Ok(files) if !files.is_empty() => println!(
             "plots: {}",
             files
@@ -638,7 +670,7 @@ fn sweep_outputs(spec: &crate::batch::SweepSpec, dir: &std::path::Path, plots: b
     }
 }
 
-fn merge(shards: &[PathBuf], out: &std::path::Path, no_plots: bool) -> ExitCode {
+fn merge(app: &App, shards: &[PathBuf], out: &std::path::Path, no_plots: bool) -> ExitCode {
     let folder = match OutputLock::acquire(out) {
         Ok(l) => l,
         Err(e) => {
@@ -654,7 +686,7 @@ fn merge(shards: &[PathBuf], out: &std::path::Path, no_plots: bool) -> ExitCode 
                 out.join("results.csv").display()
             );
             if let Ok(spec) = crate::batch::runner::read_folder_spec(out) {
-                sweep_outputs(&spec, out, !no_plots);
+                sweep_outputs(app, &spec, out, !no_plots);
             }
             ExitCode::SUCCESS
         }

@@ -85,6 +85,47 @@ pub struct UpshiftControlSpec {
     /// Model-based feedforward of the pressure in the torque and inertia phases.
     #[serde(default)]
     pub feedforward: Option<FeedforwardSpec>,
+    /// A floor under the inertia phase's progress: the reference rises while the slip lags a
+    /// straight-line slip trajectory to zero, so that the phase ends at every load.
+    #[serde(default)]
+    pub sync: Option<SyncSpec>,
+}
+
+/// The inertia phase's synchronisation floor. The reference ramp of the thesis ends at a
+/// fraction of the torque-phase onset torque; at light load that leaves so little clutch torque
+/// above the turbine's that the slip creeps (or, as the converter's torque rises with the falling
+/// turbine speed, stalls). The floor adds `gain·max(0, |s| − s_ref(t))` to the output-torque
+/// reference, `s_ref(t) = s_0·(1 − (t − t_0)/duration)` the straight line from the slip `s_0` at
+/// the phase's onset `t_0` to zero, continued below zero after `duration`: while the slip keeps
+/// ahead of the line the reference is the thesis's ramp, and once it lags, the reference grows
+/// with the lag, without bound after `duration`, until the element locks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SyncSpec {
+    /// Time the slip trajectory takes from the onset slip to zero, s (> 0).
+    pub duration_s: f64,
+    /// Output-torque reference added per rad/s of slip behind the trajectory, N·m/(rad/s) (≥ 0).
+    pub gain_Nm_per_rad_s: f64,
+}
+
+impl SyncSpec {
+    /// The floor's addition to the reference at `t_s` for slip `slip_rad_s` (either sign), the
+    /// phase having begun at `start_s` with slip `onset_slip_rad_s` (its magnitude), N·m.
+    pub fn reference_lift_Nm(
+        &self,
+        t_s: f64,
+        start_s: f64,
+        onset_slip_rad_s: f64,
+        slip_rad_s: f64,
+    ) -> f64 {
+        let line = onset_slip_rad_s * (1.0 - (t_s - start_s).max(0.0) / self.duration_s);
+        let lag = slip_rad_s.abs() - line;
+        if lag > 0.0 {
+            self.gain_Nm_per_rad_s * lag
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The controller's model of the actuator between its pressure command and the on-coming
@@ -252,6 +293,16 @@ impl UpshiftControlSpec {
                 return Err("feedforward.inertia_phase_gain must be finite and nonzero".into());
             }
         }
+        if let Some(sync) = &self.sync
+            && !(sync.duration_s > 0.0
+                && sync.duration_s.is_finite()
+                && sync.gain_Nm_per_rad_s >= 0.0
+                && sync.gain_Nm_per_rad_s.is_finite())
+        {
+            return Err(
+                "sync: need a finite duration_s > 0 and a finite gain_Nm_per_rad_s >= 0".into(),
+            );
+        }
         Ok(())
     }
 }
@@ -303,6 +354,8 @@ enum Mode {
     Inertia {
         ramp: Ramp,
         p0: f64,
+        /// |slip| at the onset, rad/s (the sync floor's trajectory starts there).
+        onset_slip: f64,
     },
     Handback {
         start_s: f64,
@@ -520,6 +573,7 @@ impl UpshiftController {
                 self.mode = Mode::Inertia {
                     ramp,
                     p0: i.pressure_now_Pa,
+                    onset_slip: i.slip_rad_s.abs(),
                 };
             }
             (
@@ -614,8 +668,19 @@ impl UpshiftController {
                     }
                 }
             }
-            Mode::Inertia { ramp, p0 } => {
-                let reference = ramp.value(t);
+            Mode::Inertia {
+                ramp,
+                p0,
+                onset_slip,
+            } => {
+                // The sync floor's lift (none without the floor: the reference as before).
+                let lifted = |r: f64| match &self.spec.sync {
+                    Some(sync) => {
+                        r + sync.reference_lift_Nm(t, ramp.start_s, onset_slip, i.slip_rad_s)
+                    }
+                    None => r,
+                };
+                let reference = lifted(ramp.value(t));
                 out.reference_Nm = reference;
                 let g = self.spec.feedforward.map(|f| f.inertia_phase_gain);
                 let moving = ramp.target_reached_at().is_none_or(|t_end| t < t_end);
@@ -624,7 +689,8 @@ impl UpshiftController {
                     self.feedforward(reference / g, t_c_dot, i.slip_rad_s)
                 }) {
                     Some(u_ff) => {
-                        let r = ramp.value(t - self.filter_delay_s());
+                        // The slip is not filtered: only the ramp is delayed.
+                        let r = lifted(ramp.value(t - self.filter_delay_s()));
                         let line = self.line_pressure_pa();
                         let p = corrected(&mut self.inertia_pid, r, measured, u_ff, line, 1.0);
                         out.pressure_Pa = Some(p);
@@ -677,5 +743,27 @@ impl UpshiftController {
         }
         self.last = out;
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SyncSpec;
+
+    #[test]
+    fn the_sync_floor_lifts_the_reference_only_while_the_slip_lags_its_line() {
+        let sync = SyncSpec {
+            duration_s: 0.2,
+            gain_Nm_per_rad_s: 10.0,
+        };
+        // Onset at t = 1 s with 100 rad/s: the line is 50 rad/s at 1.1 s and −50 at 1.3 s.
+        assert_eq!(sync.reference_lift_Nm(1.1, 1.0, 100.0, 40.0), 0.0);
+        assert!((sync.reference_lift_Nm(1.1, 1.0, 100.0, 60.0) - 100.0).abs() < 1e-9);
+        // A brake-type element slips negative: the magnitude counts.
+        assert!((sync.reference_lift_Nm(1.1, 1.0, 100.0, -60.0) - 100.0).abs() < 1e-9);
+        // Past the duration the line runs below zero, so any slip left lifts more and more.
+        assert!((sync.reference_lift_Nm(1.3, 1.0, 100.0, 5.0) - 550.0).abs() < 1e-9);
+        // Before the onset the line holds the onset slip.
+        assert_eq!(sync.reference_lift_Nm(0.9, 1.0, 100.0, 100.0), 0.0);
     }
 }

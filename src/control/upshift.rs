@@ -339,6 +339,79 @@ pub struct UpshiftController {
     /// The fill time of the current fill, s (NaN before one).
     fill_time_s: f64,
     tick_s: f64,
+    /// What the controller saw of each fill-controlled shift, for shift-to-shift adaptation
+    /// ([`super::adaptation`]); read after a run, never read by the controller itself.
+    observations: Vec<ShiftObservation>,
+    /// The actuator model stepped with every command from the fill's start on (command terms:
+    /// the model's output plus its command offset), Pa.
+    observer: Option<FirstOrderLag>,
+    /// The observer's value a tick ago, Pa.
+    observer_before: f64,
+}
+
+/// Sums over the ticks of one phase in which the feedforward and its correcting PID both act:
+/// what the shift-to-shift adaptation reads the feedforward's errors from.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CorrectionSums {
+    /// Σ (u_ff − p_kiss): the feedforward command above the controller's kiss belief, Pa·ticks.
+    pub feedforward_above_kiss_Pa: f64,
+    /// Σ (u − u_ff): the PID's correction of the command (positive: the plant needed more
+    /// pressure than the feedforward gave), Pa·ticks.
+    pub correction_Pa: f64,
+    /// Σ x²: x the on-coming clutch torque the controller's models give (its actuator model's
+    /// output above the kiss belief through the friction law), N²·m²·ticks.
+    pub clutch_torque_sq_Nm2: f64,
+    /// Σ x·y: y the measured output torque's change the clutch torque makes (torque phase: the
+    /// measured torque minus its value at the phase's onset; inertia phase: the measured
+    /// torque), N²·m²·ticks. `Σxy / Σx²` is the torque gain that best explains the measured
+    /// torque by the modelled clutch torque (least squares).
+    pub clutch_times_output_Nm2: f64,
+    /// Ticks summed.
+    pub ticks: usize,
+}
+
+impl CorrectionSums {
+    fn add(&mut self, u_ff: f64, u: f64, kiss: f64, clutch_Nm: f64, output_Nm: f64) {
+        self.feedforward_above_kiss_Pa += u_ff - kiss;
+        self.correction_Pa += u - u_ff;
+        if clutch_Nm.is_finite() && output_Nm.is_finite() {
+            self.clutch_torque_sq_Nm2 += clutch_Nm * clutch_Nm;
+            self.clutch_times_output_Nm2 += clutch_Nm * output_Nm;
+        }
+        self.ticks += 1;
+    }
+}
+
+/// What the controller saw of one shift under fill control (a TCU's per-shift adaptation
+/// record). Times in s of simulated time, pressures in Pa of command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShiftObservation {
+    /// The shift command (the fill's start), s.
+    pub command_s: f64,
+    /// Where the controller planned the torque phase: command + `torque_phase_at_s`, s.
+    pub planned_torque_phase_s: f64,
+    /// The first tick at which the on-coming element was seen carrying torque (the shift's
+    /// stage turned to the torque or inertia phase), s; NaN if it never did.
+    pub onset_s: f64,
+    /// The controller's actuator model's output, in command terms, at that tick: the pressure
+    /// at which, by the model, the element began to carry torque (Pa; NaN without onset).
+    pub modelled_pressure_at_onset_Pa: f64,
+    /// The kiss pressure the controller believed in this shift, Pa.
+    pub kiss_belief_Pa: f64,
+    /// The fill time the controller used, s.
+    pub fill_time_s: f64,
+    /// The torque phase's feedforward and correction.
+    pub torque_phase: CorrectionSums,
+    /// The inertia phase's feedforward and correction.
+    pub inertia_phase: CorrectionSums,
+}
+
+impl ShiftObservation {
+    /// Onset minus plan, s: positive when the element engaged late (underfill), negative when
+    /// it engaged before the planned torque phase (overfill, a tie-up of the fill).
+    pub fn delay_s(&self) -> f64 {
+        self.onset_s - self.planned_torque_phase_s
+    }
 }
 
 /// The lag's fill time (eqs 4.5–4.6): how long a command `pulse` takes to move the output from
@@ -393,7 +466,15 @@ impl UpshiftController {
             fill_time_s: f64::NAN,
             tick_s,
             spec,
+            observations: Vec::new(),
+            observer: None,
+            observer_before: f64::NAN,
         }
+    }
+
+    /// What the controller saw of each shift it filled under fill control, in order.
+    pub fn observations(&self) -> &[ShiftObservation] {
+        &self.observations
     }
 
     /// The controller with the on-coming element's friction law, which the feedforward inverts.
@@ -445,7 +526,17 @@ impl UpshiftController {
         // dp/dT_c of the law at this slip, by a forward difference of 1 N·m (the law is
         // affine in the pressure, so this is exact for a wet clutch).
         let dp_dt = law.command_for_torque(dir, t_c + 1.0, s)? - p;
-        let u = lag_inverse(m.time_constant_s, p, dp_dt * t_c_dot) + m.command_offset_Pa;
+        let mut u = lag_inverse(m.time_constant_s, p, dp_dt * t_c_dot) + m.command_offset_Pa;
+        // The controller's kiss belief, not the law's: the zero-torque command is the model's
+        // kiss pressure. For a model consistent with the law (kiss = command offset + the law's
+        // zero-torque pressure, every shipped scene) the shift is exactly 0 and left out, so the
+        // command is bit for bit the law's; a belief off the law (a kiss pressure 30 % off, as
+        // the shift-to-shift adaptation starts from) moves the whole feedforward with it.
+        let belief =
+            m.kiss_pressure_Pa - m.command_offset_Pa - law.command_for_torque(dir, 0.0, s)?;
+        if belief != 0.0 {
+            u += belief;
+        }
         Some(u.clamp(0.0, m.line_pressure_Pa))
     }
 
@@ -471,6 +562,17 @@ impl UpshiftController {
     pub fn tick(&mut self, i: ControlInputs) -> ControlOutputs {
         let measured = self.sensor.sample(i.t_s, i.torque_Nm);
         let t = i.t_s;
+        // The onset of the torque transfer, seen as the stage's turn (an observation only).
+        if matches!(i.stage, ShiftStage::Torque | ShiftStage::Inertia)
+            && let Some(observer) = &self.observer
+            && let Some(o) = self.observations.last_mut()
+            && o.onset_s.is_nan()
+        {
+            o.onset_s = t;
+            // The element began to carry torque within the last tick (the stage turns at the
+            // first tick after the event): the model's pressure at the tick's middle.
+            o.modelled_pressure_at_onset_Pa = 0.5 * (self.observer_before + observer.value());
+        }
         // Phase changes, seen at the first tick in the new phase.
         match (self.mode, i.stage) {
             (Mode::Idle, ShiftStage::Fill) if self.spec.fill_control.is_some() => {
@@ -492,6 +594,21 @@ impl UpshiftController {
                 self.fill_model = Some(FirstOrderLag::new(m.time_constant_s, from));
                 self.pulse_done = false;
                 self.mode = Mode::Fill { start_s: t };
+                self.observer = Some(FirstOrderLag::new(
+                    m.time_constant_s,
+                    from + m.command_offset_Pa,
+                ));
+                self.observer_before = from + m.command_offset_Pa;
+                self.observations.push(ShiftObservation {
+                    command_s: t,
+                    planned_torque_phase_s: t + f.torque_phase_at_s,
+                    onset_s: f64::NAN,
+                    modelled_pressure_at_onset_Pa: f64::NAN,
+                    kiss_belief_Pa: m.kiss_pressure_Pa,
+                    fill_time_s: self.fill_time_s,
+                    torque_phase: CorrectionSums::default(),
+                    inertia_phase: CorrectionSums::default(),
+                });
             }
             (Mode::Idle | Mode::Fill { .. }, ShiftStage::Torque) => {
                 self.start_torque_phase(t, measured, i.pressure_now_Pa);
@@ -602,7 +719,10 @@ impl UpshiftController {
                         let p = if i.stage == ShiftStage::Torque {
                             let r = ramp.value(t - self.filter_delay_s());
                             let line = self.line_pressure_pa();
-                            corrected(&mut self.torque_pid, r, measured, u_ff, line, -1.0)
+                            let p = corrected(&mut self.torque_pid, r, measured, u_ff, line, -1.0);
+                            let change = measured - self.torque_phase_onset_Nm;
+                            self.observe_correction(false, u_ff, p, i.slip_rad_s, change);
+                            p
                         } else {
                             u_ff
                         };
@@ -627,6 +747,7 @@ impl UpshiftController {
                         let r = ramp.value(t - self.filter_delay_s());
                         let line = self.line_pressure_pa();
                         let p = corrected(&mut self.inertia_pid, r, measured, u_ff, line, 1.0);
+                        self.observe_correction(true, u_ff, p, i.slip_rad_s, measured);
                         out.pressure_Pa = Some(p);
                     }
                     None => {
@@ -675,7 +796,46 @@ impl UpshiftController {
                 }
             }
         }
+        if let (Some(observer), Some(u)) = (self.observer.as_mut(), out.pressure_Pa) {
+            self.observer_before = observer.value();
+            observer.step(u, self.tick_s);
+        }
         self.last = out;
         out
+    }
+
+    /// Adds a tick's feedforward `u_ff`, command `u` and measured output torque `output_Nm`
+    /// (N·m) at slip `slip` (rad/s) to the current shift's observation (`inertia`: of the
+    /// inertia phase, else of the torque phase). Nothing it computes reaches a command.
+    fn observe_correction(&mut self, inertia: bool, u_ff: f64, u: f64, slip: f64, output_Nm: f64) {
+        let Some(kiss) = self.spec.actuator_model.map(|m| m.kiss_pressure_Pa) else {
+            return;
+        };
+        // The modelled clutch torque: the model's pressure above the kiss belief over the
+        // friction law's pressure per N·m at this slip.
+        let clutch = match (&self.observer, &self.law) {
+            (Some(observer), Some(law)) => {
+                let dir = Direction::from_sign(slip);
+                let s = slip.is_finite().then(|| slip.abs());
+                match (
+                    law.command_for_torque(dir, 0.0, s),
+                    law.command_for_torque(dir, 1.0, s),
+                ) {
+                    (Some(p0), Some(p1)) if p1 > p0 => {
+                        (observer.value() - kiss).max(0.0) / (p1 - p0)
+                    }
+                    _ => f64::NAN,
+                }
+            }
+            _ => f64::NAN,
+        };
+        if let Some(o) = self.observations.last_mut() {
+            let sums = if inertia {
+                &mut o.inertia_phase
+            } else {
+                &mut o.torque_phase
+            };
+            sums.add(u_ff, u, kiss, clutch, output_Nm);
+        }
     }
 }

@@ -1,6 +1,7 @@
 //! Headless batch runs: parameter sweeps over a scene, parallel over cases (one World per case),
 //! reproducible (case id → parameters is a pure function), resumable and shardable.
 
+pub mod adapt;
 pub mod best;
 pub mod cases;
 pub mod identity;

@@ -1,5 +1,5 @@
 //! The `shiftlab` command line as a library function: any composition of plugins gets the whole
-//! CLI (`run`, `check`, `compare`, `sweep`, `merge`, `schema`, `fmu`) from a one-function `main`:
+//! CLI (`run`, `check`, `compare`, `sweep`, `merge`, `adapt`, `schema`, `fmu`) from a one-function `main`:
 //!
 //! ```no_run
 //! fn main() -> std::process::ExitCode {
@@ -70,6 +70,21 @@ enum Command {
         #[arg(long)]
         resume: bool,
         /// Skip the PNG plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Shift-to-shift adaptation: a series of runs of a closed-loop scene, one adapted 1-2
+    /// shift per run (docs/adaptation.md); writes DIR/adaptation.csv and DIR/adaptation.png.
+    Adapt {
+        /// The RON scene file (a TorqueSensor shift with fill control).
+        scene: PathBuf,
+        /// The RON adaptation spec: adapted paths, learning rates, shifts, starting points.
+        #[arg(long)]
+        spec: PathBuf,
+        /// Output folder (default: out/adapt/<spec file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Skip the PNG plot.
         #[arg(long)]
         no_plots: bool,
     },
@@ -186,6 +201,12 @@ where
             out,
             no_plots,
         } => merge(&shards, &out, no_plots),
+        Command::Adapt {
+            scene,
+            spec,
+            out,
+            no_plots,
+        } => adapt(app, &scene, &spec, out, no_plots),
         Command::Compare {
             scenes,
             out,
@@ -581,6 +602,95 @@ fn sweep(
 
 /// What a sweep folder gets besides results.csv: the best case per load case and the gain table
 /// (with an objective), and the plots.
+/// `shiftlab adapt`: the adaptation series of `spec_path` over `scene_path`.
+fn adapt(
+    app: &App,
+    scene_path: &std::path::Path,
+    spec_path: &std::path::Path,
+    out: Option<PathBuf>,
+    no_plots: bool,
+) -> ExitCode {
+    use crate::batch::adapt;
+    let scene = match app.load_file(scene_path) {
+        Ok(x) => x.scene,
+        Err(e) => {
+            eprint!("{}", scene_error(&e));
+            return ExitCode::FAILURE;
+        }
+    };
+    let spec = match adapt::load_adapt_spec(spec_path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprint!("{}", scene_error(&e));
+            return ExitCode::FAILURE;
+        }
+    };
+    let stem = spec_path
+        .file_stem()
+        .map_or("adapt".into(), |s| s.to_string_lossy().into_owned());
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join("adapt").join(safe_name(&stem)));
+    let folder = match OutputLock::acquire(&out) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let report = match adapt::run_adaptation(app, &scene, &spec) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {}: {e}", spec_path.display());
+            return ExitCode::FAILURE;
+        }
+    };
+    let csv = folder.dir().join("adaptation.csv");
+    if let Err(e) = adapt::write_csv(&csv, &report) {
+        eprintln!("error: {}: {e}", csv.display());
+        return ExitCode::FAILURE;
+    }
+    for r in report.reference.iter().chain(&report.rows) {
+        let status = match &r.error {
+            None => String::new(),
+            Some(e) => format!("  FAILED: {e}"),
+        };
+        println!(
+            "{:>16} shift {:>2}: kiss belief {:7.2} kPa, delay {:7.1} ms, ff gains {:.4}/{:.4}, jerk {:8.2} m²/s⁵, energy {:6.3} kJ{status}",
+            r.series,
+            r.shift,
+            r.values.kiss_Pa / 1e3,
+            r.delay_s() * 1e3,
+            r.values.torque_phase_gain,
+            r.values.inertia_phase_gain,
+            r.figures.jerk_shift,
+            r.figures.energy_shift_J / 1e3,
+        );
+    }
+    println!("wrote {}", csv.display());
+    if !no_plots {
+        match adapt::write_plot(folder.dir(), &spec, &report) {
+            Ok(files) => {
+                for f in files {
+                    println!("wrote {}", f.display());
+                }
+            }
+            Err(e) => eprintln!("warning: adaptation plot: {e}"),
+        }
+    }
+    let failed = report.failed();
+    if failed > 0 {
+        eprintln!(
+            "{failed} of {} runs failed (their rows in {} say why)",
+            report.rows.len(),
+            csv.display()
+        );
+    }
+    if !report.rows.is_empty() && failed == report.rows.len() {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
 fn sweep_outputs(spec: &crate::batch::SweepSpec, dir: &std::path::Path, plots: bool) {
     if !plots && spec.objective.is_none() {
         // Nothing to do that needs the rows in memory: results.csv is already written.

@@ -12,8 +12,11 @@
 //!
 //! The controller itself, [`upshift`], combines them: per-phase pressure PIDs against reference
 //! ramps and the engine torque-reduction controllers; [`torque_sensor`] is its control kind
-//! (`TorqueSensor(...)` on a shift): how it resolves, spawns and runs in the world.
+//! (`TorqueSensor(...)` on a shift): how it resolves, spawns and runs in the world;
+//! [`adaptation`] is the law of its shift-to-shift adaptation (kiss pressure and feedforward
+//! gains, once per shift, from what the controller observed of the last one).
 
+pub mod adaptation;
 pub mod filters;
 pub mod noise;
 pub mod pid;

@@ -70,9 +70,21 @@ fn from_30_percent_low_and_high_the_kiss_belief_converges_on_the_plants_kiss_poi
     let truth = plant_kiss(&scene);
     assert_eq!(truth, 145_000.0);
     let report = study();
-    let calibrated = report.reference.as_ref().expect("the calibrated run");
-    assert_eq!(calibrated.status, Status::Ok);
-    let d_cal = calibrated.delay_s();
+    assert_eq!(
+        report.reference.len(),
+        10,
+        "the calibrated controller's shifts"
+    );
+    for r in &report.reference {
+        assert_eq!(
+            r.status,
+            Status::Ok,
+            "calibrated shift {}: {:?}",
+            r.shift,
+            r.error
+        );
+    }
+    let d_cal = report.reference[9].delay_s();
     // The calibrated controller's torque phase begins a few ticks after its plan (the
     // feedforward lifts the pressure the hold margin's 5 kPa to the kiss point).
     assert!((0.0..=0.010).contains(&d_cal), "calibrated delay {d_cal} s");
@@ -125,7 +137,10 @@ fn from_30_percent_low_and_high_the_kiss_belief_converges_on_the_plants_kiss_poi
 #[test]
 fn the_adapted_shifts_jerk_and_energy_come_back_to_the_calibrated_controllers() {
     let report = study();
-    let cal = &report.reference.as_ref().unwrap().figures;
+    // Shift n of a series against the calibrated controller's shift n: the same sensor noise.
+    let (cal_first, cal) = (&report.reference[0].figures, &report.reference[9].figures);
+    // Each shift saw other noise (the seed is the shift's number, set by path as an integer).
+    assert_ne!(cal_first.jerk_shift, cal.jerk_shift);
     for label in ["30 % low", "30 % high", "30 % low, IP gain -20 %"] {
         let rows = series(&report, label);
         let (first, last) = (&rows[0].figures, &rows[9].figures);
@@ -133,16 +148,16 @@ fn the_adapted_shifts_jerk_and_energy_come_back_to_the_calibrated_controllers() 
         // The closed loop keeps a 30 % kiss error's cost small (2-5 % of jerk, 2 % of energy);
         // the adaptation takes most of what there is away.
         assert!(
-            off(first.jerk_shift, cal.jerk_shift) > 0.02,
+            off(first.jerk_shift, cal_first.jerk_shift) > 0.02,
             "{label}: the first shift is off the calibrated one: {} vs {}",
             first.jerk_shift,
-            cal.jerk_shift
+            cal_first.jerk_shift
         );
-        assert!(off(first.energy_shift_J, cal.energy_shift_J) > 0.015);
+        assert!(off(first.energy_shift_J, cal_first.energy_shift_J) > 0.015);
         assert!(
             off(last.jerk_shift, cal.jerk_shift) < 0.01
                 && off(last.jerk_shift, cal.jerk_shift)
-                    < 0.3 * off(first.jerk_shift, cal.jerk_shift),
+                    < 0.3 * off(first.jerk_shift, cal_first.jerk_shift),
             "{label}: jerk {} -> {} (calibrated {})",
             first.jerk_shift,
             last.jerk_shift,
@@ -151,7 +166,7 @@ fn the_adapted_shifts_jerk_and_energy_come_back_to_the_calibrated_controllers() 
         assert!(
             off(last.energy_shift_J, cal.energy_shift_J) < 0.005
                 && off(last.energy_shift_J, cal.energy_shift_J)
-                    < 0.3 * off(first.energy_shift_J, cal.energy_shift_J),
+                    < 0.3 * off(first.energy_shift_J, cal_first.energy_shift_J),
             "{label}: energy {} -> {} J (calibrated {})",
             first.energy_shift_J,
             last.energy_shift_J,
@@ -169,9 +184,15 @@ fn the_inertia_phase_gain_converges_on_the_lever_ratio() {
             .unwrap()[0];
     assert_eq!(lever, 1.67);
     let report = study();
-    // The calibrated run measures it within 2 %.
-    let measured = report.reference.as_ref().unwrap().measured_gains.1;
-    assert!((measured / lever - 1.0).abs() < 0.02, "{measured}");
+    // The calibrated controller's shifts measure it within 2 %.
+    for r in &report.reference {
+        let measured = r.measured_gains.1;
+        assert!(
+            (measured / lever - 1.0).abs() < 0.02,
+            "shift {}: {measured}",
+            r.shift
+        );
+    }
     let rows = series(&report, "30 % low, IP gain -20 %");
     assert!((rows[0].values.inertia_phase_gain - 0.8 * lever).abs() < 1e-12);
     // Held while the fill is being learnt (the gate), then towards the plant's gain.
@@ -266,6 +287,34 @@ fn a_failing_run_is_a_row_and_the_series_goes_on() {
 }
 
 #[test]
+fn a_model_given_its_fill_time_does_not_adapt_the_kiss() {
+    // With `fill_time_s` the model does not predict the fill's pressure (the hydraulic
+    // actuator's piston fill): every run says so, and the belief stays where it started.
+    let dir = scratch("adapt", "fill_time");
+    let path = dir.join("spec.ron");
+    std::fs::write(
+        &path,
+        spec_text(
+            "set: [(path: \"transmission.shifts[0].actuator.actuator_model.fill_time_s\", \
+             value: 0.059)], reference: false",
+        ),
+    )
+    .unwrap();
+    let spec = load_adapt_spec(&path).unwrap();
+    let report = run_adaptation(&App::new(), &scene(), &spec).unwrap();
+    assert_eq!(report.failed(), 3);
+    for r in &report.rows {
+        assert!(
+            r.error.as_deref().unwrap().contains("fill_time_s"),
+            "{:?}",
+            r.error
+        );
+        assert_eq!(r.values.kiss_Pa, 0.7 * 145_000.0);
+        assert!(r.figures.jerk_shift.is_finite(), "the run itself ran");
+    }
+}
+
+#[test]
 fn the_cli_writes_the_csv_and_the_convergence_plot() {
     let dir = scratch("adapt", "cli");
     let path = dir.join("spec.ron");
@@ -291,13 +340,19 @@ fn the_cli_writes_the_csv_and_the_convergence_plot() {
     let csv = std::fs::read_to_string(out.join("adaptation.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert_eq!(header, shiftlab::batch::adapt::COLUMNS);
-    // The calibrated run and three shifts.
-    assert_eq!(csv.lines().count(), 5);
+    // The calibrated controller's three shifts and the series' three.
+    assert_eq!(csv.lines().count(), 7);
     assert!(
         csv.lines()
             .nth(1)
             .unwrap()
-            .starts_with("calibrated,0,145000,145000,")
+            .starts_with("calibrated,1,145000,145000,")
+    );
+    assert!(
+        csv.lines()
+            .nth(4)
+            .unwrap()
+            .starts_with("low,1,101500,145000,")
     );
     for f in ["adaptation.png", "adaptation.svg"] {
         assert!(std::fs::metadata(out.join(f)).unwrap().len() > 1000, "{f}");

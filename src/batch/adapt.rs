@@ -62,10 +62,16 @@ pub struct AdaptSpec {
     /// plot (the adaptation never reads it).
     #[serde(default)]
     pub truth: Option<String>,
+    /// A path set to the shift's number (1, 2, …) in each run of a series, e.g. the torque
+    /// sensor's noise seed, so that each shift sees other noise, as a car's shifts do (the
+    /// calibrated reference's shift n sees the same as every series' shift n). `None`: every
+    /// run alike.
+    #[serde(default)]
+    pub shift_number_path: Option<String>,
     /// The series: each starts from the scene's values times its factors.
     pub starts: Vec<Start>,
-    /// Also run the scene as it is, once (the calibrated controller's shift quality, drawn as
-    /// the reference line).
+    /// Also run the scene as it is, shift by shift without adapting (the calibrated
+    /// controller: the reference its shift quality is drawn against), as the series `calibrated`.
     #[serde(default = "yes")]
     pub reference: bool,
 }
@@ -167,6 +173,7 @@ impl AdaptSpec {
             p.extend(f.inertia_phase_gain.as_deref());
         }
         p.extend(self.truth.as_deref());
+        p.extend(self.shift_number_path.as_deref());
         p
     }
 }
@@ -200,7 +207,7 @@ pub struct AdaptiveValues {
 pub struct AdaptRow {
     /// The series' label.
     pub series: String,
-    /// Shift number in the series, from 1 (0: the calibrated reference run).
+    /// Shift number in the series, from 1.
     pub shift: usize,
     /// The values the shift ran with.
     pub values: AdaptiveValues,
@@ -216,6 +223,8 @@ pub struct AdaptRow {
     pub measured_gains: (f64, f64),
     /// Largest flare of the turbine over its old-gear speed, rad/s (NaN where it does not apply).
     pub flare_rad_s: f64,
+    /// Largest tie-up torque, N·m (NaN where it does not apply: an off-going one-way clutch).
+    pub tieup_Nm: f64,
     /// The run's shift figures.
     pub figures: Figures,
     /// How the run ended.
@@ -240,8 +249,8 @@ impl AdaptRow {
 /// Everything an adaptation study produced.
 #[derive(Debug, Clone)]
 pub struct AdaptReport {
-    /// The reference run (the scene as it is), if asked for.
-    pub reference: Option<AdaptRow>,
+    /// The calibrated controller's shifts (the scene as it is, not adapted), if asked for.
+    pub reference: Vec<AdaptRow>,
     /// The series' rows, series after series, shift by shift.
     pub rows: Vec<AdaptRow>,
 }
@@ -289,9 +298,20 @@ pub fn run_adaptation(app: &App, base: &Scene, spec: &AdaptSpec) -> Result<Adapt
         torque_phase_gain: tp0,
         inertia_phase_gain: ip0,
     };
-    let reference = spec
-        .reference
-        .then(|| run_one(app, &base, spec, "calibrated", 0, calibrated, truth));
+    let mut reference = Vec::new();
+    if spec.reference {
+        for n in 1..=spec.shifts {
+            // Without a per-shift path every run is alike: run one and repeat it.
+            let row = match (&spec.shift_number_path, reference.first()) {
+                (None, Some(first)) => AdaptRow {
+                    shift: n,
+                    ..AdaptRow::clone(first)
+                },
+                _ => run_one(app, &base, spec, "calibrated", n, calibrated, truth),
+            };
+            reference.push(row);
+        }
+    }
     let mut rows = Vec::new();
     for start in &spec.starts {
         let mut v = AdaptiveValues {
@@ -361,6 +381,7 @@ fn run_one(
         ratios: (f64::NAN, f64::NAN),
         measured_gains: (f64::NAN, f64::NAN),
         flare_rad_s: f64::NAN,
+        tieup_Nm: f64::NAN,
         figures: Figures::missing(),
         status: Status::Failed,
         error: None,
@@ -396,6 +417,9 @@ fn run_body(
     row: &mut AdaptRow,
 ) -> Result<(), String> {
     let mut assignments: Vec<(&str, f64)> = vec![(spec.kiss.path.as_str(), v.kiss_Pa)];
+    if let Some(p) = spec.shift_number_path.as_deref() {
+        assignments.push((p, row.shift as f64));
+    }
     if let Some(f) = &spec.feedforward {
         if let Some(p) = f.torque_phase_gain.as_deref() {
             assignments.push((p, v.torque_phase_gain));
@@ -421,6 +445,11 @@ fn run_body(
         .first()
         .and_then(|s| s.flare_rad_s)
         .unwrap_or(f64::NAN);
+    row.tieup_Nm = summary
+        .shifts
+        .first()
+        .and_then(|s| s.tieup_Nm)
+        .unwrap_or(f64::NAN);
     row.observation = observation;
     if let Some(e) = result.error.take() {
         return Err(e);
@@ -429,6 +458,14 @@ fn run_body(
         "the run has no fill-controlled shift (a TorqueSensor actuator with fill_control)"
             .to_string()
     })?;
+    if !o.model_predicts_fill {
+        return Err(
+            "the controller's actuator model is given its fill time (fill_time_s), not \
+                    a lag whose fill it predicts: its pressure at the onset is no measure of \
+                    the kiss point, so the kiss cannot adapt here (docs/adaptation.md)"
+                .into(),
+        );
+    }
     let step = kiss_step(&o, &spec.kiss.gains)
         .ok_or_else(|| "the on-coming element never carried torque in this shift".to_string())?;
     row.kiss_estimate_Pa = step.estimate_Pa;
@@ -445,7 +482,7 @@ fn run_body(
 }
 
 /// The CSV columns, in [`write_csv`]'s order.
-pub const COLUMNS: [&str; 23] = [
+pub const COLUMNS: [&str; 24] = [
     "series",
     "shift",
     "kiss_belief_Pa",
@@ -459,6 +496,7 @@ pub const COLUMNS: [&str; 23] = [
     "kiss_estimate_Pa",
     "early_engagement_s",
     "flare_rad_s",
+    "tieup_Nm",
     "tp_feedforward_ratio",
     "ip_feedforward_ratio",
     "tp_measured_gain",
@@ -479,7 +517,7 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// Writes `adaptation.csv`: the reference run (shift 0) first, then every series' shifts.
+/// Writes `adaptation.csv`: the calibrated controller's shifts first, then every series'.
 pub fn write_csv(path: &Path, report: &AdaptReport) -> std::io::Result<()> {
     crate::output::write_atomically(path, |out| {
         writeln!(out, "{}", COLUMNS.join(","))?;
@@ -498,6 +536,7 @@ pub fn write_csv(path: &Path, report: &AdaptReport) -> std::io::Result<()> {
                 r.kiss_estimate_Pa,
                 r.early_engagement_s(),
                 r.flare_rad_s,
+                r.tieup_Nm,
                 r.ratios.0,
                 r.ratios.1,
                 r.measured_gains.0,
@@ -560,17 +599,14 @@ pub fn write_plot(
         .first()
         .map_or(f64::NAN, |r| r.true_kiss_Pa / 1e3);
     let truth_line = vec![truth, truth];
-    let reference = report.reference.as_ref();
-    let refs = |f: fn(&AdaptRow) -> f64| {
-        let v = reference.map_or(f64::NAN, f);
-        vec![v, v]
-    };
+    let ref_x: Vec<f64> = report.reference.iter().map(|r| r.shift as f64).collect();
+    let refs = |f: fn(&AdaptRow) -> f64| report.reference.iter().map(f).collect::<Vec<f64>>();
     let ref_delay = refs(|r| r.delay_s() * 1e3);
     let ref_jerk = refs(|r| r.figures.jerk_shift);
     let ref_energy = refs(|r| r.figures.energy_shift_J / 1e3);
     // The same labels in every panel, so that the legend names each series once: the dashed
     // reference is the plant's true kiss point in the first panel, the calibrated controller's
-    // run (the scene as it is) in the others.
+    // shifts (the scene as it is, the same noise shift by shift) in the others.
     let mut panels: Vec<(&str, Vec<Series>)> = vec![
         ("kiss belief, kPa", vec![]),
         ("delay, ms", vec![]),
@@ -584,12 +620,17 @@ pub fn write_plot(
     }
     let c = labels.len();
     let reference_label = "true kiss / calibrated";
-    for (p, r) in panels
+    panels[0].1.push(
+        Series::line(reference_label, &span, &truth_line)
+            .with_colour(c)
+            .with_dashes(),
+    );
+    for (p, r) in panels[1..]
         .iter_mut()
-        .zip([&truth_line, &ref_delay, &ref_jerk, &ref_energy])
+        .zip([&ref_delay, &ref_jerk, &ref_energy])
     {
         p.1.push(
-            Series::line(reference_label, &span, r)
+            Series::line(reference_label, &ref_x, r)
                 .with_colour(c)
                 .with_dashes(),
         );

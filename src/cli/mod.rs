@@ -653,14 +653,21 @@ fn adapt(
             None => String::new(),
             Some(e) => format!("  FAILED: {e}"),
         };
+        let gain = |g: f64| {
+            if g.is_nan() {
+                "kept".to_string()
+            } else {
+                format!("{g:.4}")
+            }
+        };
         println!(
-            "{:>16} shift {:>2}: kiss belief {:7.2} kPa, delay {:7.1} ms, ff gains {:.4}/{:.4}, jerk {:8.2} m²/s⁵, energy {:6.3} kJ{status}",
+            "{:>16} shift {:>2}: kiss belief {:7.2} kPa, delay {:7.1} ms, ff gains TP {} IP {}, jerk {:6.2} m²/s⁵, energy {:6.3} kJ{status}",
             r.series,
             r.shift,
             r.values.kiss_Pa / 1e3,
             r.delay_s() * 1e3,
-            r.values.torque_phase_gain,
-            r.values.inertia_phase_gain,
+            gain(r.values.torque_phase_gain),
+            gain(r.values.inertia_phase_gain),
             r.figures.jerk_shift,
             r.figures.energy_shift_J / 1e3,
         );
@@ -677,6 +684,17 @@ fn adapt(
         }
     }
     let failed = report.failed();
+    let reference_failed = report
+        .reference
+        .iter()
+        .filter(|r| r.status != crate::batch::Status::Ok)
+        .count();
+    if reference_failed > 0 {
+        eprintln!(
+            "{reference_failed} of the calibrated controller's {} runs failed",
+            report.reference.len()
+        );
+    }
     if failed > 0 {
         eprintln!(
             "{failed} of {} runs failed (their rows in {} say why)",

@@ -156,10 +156,12 @@ impl FeedforwardGains {
 }
 
 /// The kiss-pressure step of one shift, Pa: `clamp(rate·(p̂(t_onset) − p_kiss), ±max_step)`,
-/// with the error before the rate; `None` when the shift shows no onset.
+/// with the error before the rate; `None` when the shift shows no onset, or when the model does
+/// not predict the fill's pressure (a given fill time: then `p̂` at the onset is no measure of
+/// the kiss point).
 pub fn kiss_step(o: &ShiftObservation, g: &KissGains) -> Option<KissStep> {
     let estimate = o.modelled_pressure_at_onset_Pa;
-    if !(estimate.is_finite() && o.onset_s.is_finite()) {
+    if !(estimate.is_finite() && o.onset_s.is_finite() && o.model_predicts_fill) {
         return None;
     }
     let error = estimate - o.kiss_belief_Pa;
@@ -224,6 +226,7 @@ mod tests {
             modelled_pressure_at_onset_Pa: estimate,
             kiss_belief_Pa: belief,
             fill_time_s: 0.05,
+            model_predicts_fill: true,
             torque_phase: CorrectionSums::default(),
             inertia_phase: CorrectionSums::default(),
         }

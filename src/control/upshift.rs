@@ -400,6 +400,10 @@ pub struct ShiftObservation {
     pub kiss_belief_Pa: f64,
     /// The fill time the controller used, s.
     pub fill_time_s: f64,
+    /// Whether the actuator model predicts the fill's pressure (a lag whose fill time it
+    /// computes); false where the model is given a fill time (`fill_time_s`, a piston filling
+    /// through an orifice), whose pressure during the fill the model does not know.
+    pub model_predicts_fill: bool,
     /// The torque phase's feedforward and correction.
     pub torque_phase: CorrectionSums,
     /// The inertia phase's feedforward and correction.
@@ -606,6 +610,7 @@ impl UpshiftController {
                     modelled_pressure_at_onset_Pa: f64::NAN,
                     kiss_belief_Pa: m.kiss_pressure_Pa,
                     fill_time_s: self.fill_time_s,
+                    model_predicts_fill: m.fill_time_s.is_none(),
                     torque_phase: CorrectionSums::default(),
                     inertia_phase: CorrectionSums::default(),
                 });

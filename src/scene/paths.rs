@@ -17,9 +17,19 @@ pub fn set(
     let mut json = serde_json::to_value(scene).map_err(|e| format!("scene to JSON: {e}"))?;
     for (path, value) in assignments {
         let target = walk(&mut json, path)?;
-        *target = serde_json::Number::from_f64(*value)
-            .map(Value::Number)
-            .ok_or_else(|| format!("{path}: {value} is not a finite number"))?;
+        // An integer field (a noise seed, a window length) takes a whole value as an integer:
+        // JSON's float 2.0 does not read back as one.
+        let integer =
+            (target.is_u64() || target.is_i64()) && value.fract() == 0.0 && value.abs() < 9.0e15;
+        *target = if integer && *value >= 0.0 {
+            Value::Number((*value as u64).into())
+        } else if integer {
+            Value::Number((*value as i64).into())
+        } else {
+            serde_json::Number::from_f64(*value)
+                .map(Value::Number)
+                .ok_or_else(|| format!("{path}: {value} is not a finite number"))?
+        };
     }
     with_kinds(kinds, || serde_json::from_value(json))
         .map_err(|e| format!("after setting parameters: {e}"))

@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use support::scratch::scratch;
 
 const SCENE: &str = "scenes/jeep_wj_45rfe_1_2_closed_loop_actuator_noise.ron";
-const SPEC: &str = "studies/adaptation/lag_noise.ron";
+const SPEC: &str = "calibration/adaptation_lag_noise.ron";
 
 fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)

@@ -12,14 +12,15 @@
 //!     name: "lag_noise",
 //!     shifts: 10,
 //!     kiss: (path: "transmission.shifts[0].actuator.actuator_model.kiss_pressure_Pa"),
-//!     feedforward: Some((
-//!         torque_phase_gain: Some("transmission.shifts[0].actuator.feedforward.torque_phase_gain"),
-//!         inertia_phase_gain: Some("transmission.shifts[0].actuator.feedforward.inertia_phase_gain"),
-//!     )),
-//!     truth: Some("parts[clutch2].kiss_pressure_Pa"),
-//!     starts: [(label: "kiss 30 % low", kiss_factor: 0.7), (label: "kiss 30 % high", kiss_factor: 1.3)],
+//!     feedforward: (
+//!         inertia_phase_gain: "transmission.shifts[0].actuator.feedforward.inertia_phase_gain",
+//!     ),
+//!     truth: "parts[clutch2].kiss_pressure_Pa",
+//!     starts: [(label: "30 % low", kiss_factor: 0.7), (label: "30 % high", kiss_factor: 1.3)],
 //! )
 //! ```
+//!
+//! (`calibration/adaptation_lag_noise.ron` is the study of docs/adaptation.md.)
 //!
 //! A run that fails (the scene does not build after the values are set, the solver stops, the
 //! shift shows no onset) is a row with its error; the values stay as they were for the next.

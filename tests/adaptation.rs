@@ -232,6 +232,22 @@ fn two_series_give_the_same_numbers_bit_for_bit() {
     assert_eq!(x, y);
 }
 
+/// `shiftlab adapt SCENE --spec spec --out out extra...` through the CLI's library function.
+fn adapt_cli(spec: &Path, out: &Path, extra: &[&str]) -> std::process::ExitCode {
+    let scene = root(SCENE);
+    let mut args = vec![
+        "shiftlab",
+        "adapt",
+        scene.to_str().unwrap(),
+        "--spec",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    shiftlab::cli::run(&App::new(), args)
+}
+
 fn spec_text(extra: &str) -> String {
     format!(
         "AdaptSpec(
@@ -267,19 +283,7 @@ fn a_failing_run_is_a_row_and_the_series_goes_on() {
     text = text.replace("kiss_factor: 0.7", "kiss_factor: 10.0");
     std::fs::write(&path, text).unwrap();
     let out = dir.join("out");
-    let code = shiftlab::cli::run(
-        &App::new(),
-        [
-            "shiftlab",
-            "adapt",
-            root(SCENE).to_str().unwrap(),
-            "--spec",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--no-plots",
-        ],
-    );
+    let code = adapt_cli(&path, &out, &["--no-plots"]);
     assert_eq!(code, std::process::ExitCode::FAILURE);
     let csv = std::fs::read_to_string(out.join("adaptation.csv")).unwrap();
     assert_eq!(csv.lines().count(), 4, "{csv}");
@@ -324,18 +328,7 @@ fn the_cli_writes_the_csv_and_the_convergence_plot() {
     )
     .unwrap();
     let out = dir.join("out");
-    let code = shiftlab::cli::run(
-        &App::new(),
-        [
-            "shiftlab",
-            "adapt",
-            root(SCENE).to_str().unwrap(),
-            "--spec",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let code = adapt_cli(&path, &out, &[]);
     assert_eq!(code, std::process::ExitCode::SUCCESS);
     let csv = std::fs::read_to_string(out.join("adaptation.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();

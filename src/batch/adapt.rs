@@ -27,7 +27,7 @@
 
 #![allow(non_snake_case)] // field names carry their units
 
-use super::results::{Figures, Status, status_name};
+use super::results::{Figures, Status, csv_field, status_name};
 use super::spec::Setting;
 use crate::App;
 use crate::control::adaptation::{
@@ -181,15 +181,7 @@ impl AdaptSpec {
 
 /// Reads an adaptation spec; a parse error carries file, line and column, a bad value the field.
 pub fn load_adapt_spec(path: &Path) -> Result<AdaptSpec, crate::scene::SceneError> {
-    let spec: AdaptSpec = crate::scene::read_ron(path, "adaptation spec")?;
-    spec.validate().map_err(|m| crate::scene::SceneError {
-        file: path.display().to_string(),
-        line: 0,
-        column: 0,
-        field: String::new(),
-        message: m,
-    })?;
-    Ok(spec)
+    super::read_checked(path, "adaptation spec", AdaptSpec::validate)
 }
 
 /// The controller's adaptive values in one shift.
@@ -509,14 +501,6 @@ pub const COLUMNS: [&str; 24] = [
     "status",
     "error",
 ];
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
 
 /// Writes `adaptation.csv`: the calibrated controller's shifts first, then every series'.
 pub fn write_csv(path: &Path, report: &AdaptReport) -> std::io::Result<()> {

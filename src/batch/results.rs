@@ -178,7 +178,8 @@ pub fn read_journal(path: &Path) -> Vec<CaseResult> {
         .collect()
 }
 
-fn csv_field(s: &str) -> String {
+/// A CSV field: quoted (inner quotes doubled) where it holds a comma, a quote or a newline.
+pub(crate) fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

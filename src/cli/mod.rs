@@ -514,24 +514,11 @@ fn sweep(
     resume: bool,
     no_plots: bool,
 ) -> ExitCode {
-    let scene = match app.load_file(scene_path) {
-        Ok(x) => x.scene,
-        Err(e) => {
-            eprint!("{}", scene_error(&e));
-            return ExitCode::FAILURE;
-        }
+    let (scene, spec) = match scene_and_spec(app, scene_path, spec_path, crate::batch::load_spec) {
+        Ok(x) => x,
+        Err(code) => return code,
     };
-    let spec = match crate::batch::load_spec(spec_path) {
-        Ok(s) => s,
-        Err(e) => {
-            eprint!("{}", scene_error(&e));
-            return ExitCode::FAILURE;
-        }
-    };
-    let stem = spec_path
-        .file_stem()
-        .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join("sweeps").join(safe_name(&stem)));
+    let out = out.unwrap_or_else(|| default_out(spec_path, "sweeps", "sweep"));
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -602,6 +589,33 @@ fn sweep(
 
 /// What a sweep folder gets besides results.csv: the best case per load case and the gain table
 /// (with an objective), and the plots.
+/// The scene at `scene_path` and the spec at `spec_path` read by `load`; a failure's message
+/// (file, line, column) printed and the exit code to end with.
+fn scene_and_spec<T>(
+    app: &App,
+    scene_path: &std::path::Path,
+    spec_path: &std::path::Path,
+    load: impl FnOnce(&std::path::Path) -> Result<T, crate::scene::SceneError>,
+) -> Result<(crate::scene::Scene, T), ExitCode> {
+    let scene = app.load_file(scene_path).map_err(|e| {
+        eprint!("{}", scene_error(&e));
+        ExitCode::FAILURE
+    })?;
+    let spec = load(spec_path).map_err(|e| {
+        eprint!("{}", scene_error(&e));
+        ExitCode::FAILURE
+    })?;
+    Ok((scene.scene, spec))
+}
+
+/// `out/<folder>/<the spec file's name>` (`fallback` for a path without one).
+fn default_out(spec_path: &std::path::Path, folder: &str, fallback: &str) -> PathBuf {
+    let stem = spec_path
+        .file_stem()
+        .map_or(fallback.into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from("out").join(folder).join(safe_name(&stem))
+}
+
 /// `shiftlab adapt`: the adaptation series of `spec_path` over `scene_path`.
 fn adapt(
     app: &App,
@@ -611,24 +625,11 @@ fn adapt(
     no_plots: bool,
 ) -> ExitCode {
     use crate::batch::adapt;
-    let scene = match app.load_file(scene_path) {
-        Ok(x) => x.scene,
-        Err(e) => {
-            eprint!("{}", scene_error(&e));
-            return ExitCode::FAILURE;
-        }
+    let (scene, spec) = match scene_and_spec(app, scene_path, spec_path, adapt::load_adapt_spec) {
+        Ok(x) => x,
+        Err(code) => return code,
     };
-    let spec = match adapt::load_adapt_spec(spec_path) {
-        Ok(s) => s,
-        Err(e) => {
-            eprint!("{}", scene_error(&e));
-            return ExitCode::FAILURE;
-        }
-    };
-    let stem = spec_path
-        .file_stem()
-        .map_or("adapt".into(), |s| s.to_string_lossy().into_owned());
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join("adapt").join(safe_name(&stem)));
+    let out = out.unwrap_or_else(|| default_out(spec_path, "adapt", "adapt"));
     let folder = match OutputLock::acquire(&out) {
         Ok(l) => l,
         Err(e) => {

@@ -13,8 +13,11 @@
 //!   lifted the pressure), negative when it engaged before the plan (an overfill: torque
 //!   transfer during the fill, the tie-up of the fill). The delay is turned into a pressure
 //!   through the controller's actuator model, stepped with the commands it sent: the model's
-//!   output at the onset, `p̂(t_plan + d)`, is the pressure at which the element began to carry
-//!   torque, an estimate of the kiss point. The update moves the belief a fraction `rate` of
+//!   output at the onset, `p̂(t_plan + d)` (at the middle of the tick the stage turned in), is
+//!   the pressure at which the element began to carry torque, an estimate of the kiss point.
+//!   This needs a model that predicts the fill's pressure, a lag whose fill time the controller
+//!   computes; a model given its fill time (`fill_time_s`, a piston filling through an orifice)
+//!   does not, and gives no step. The update moves the belief a fraction `rate` of
 //!   the way there, limited to `max_step_Pa` a shift:
 //!
 //!   `p_kiss ← p_kiss + clamp(rate·(p̂(t_onset) − p_kiss), ±max_step_Pa)`.
@@ -34,8 +37,12 @@
 //!
 //!   `g ← g + rate·(clamp(ĝ) − g)`.
 //!
-//!   The estimate does not depend on `g` (it measures the plant), so the update has a fixed
-//!   point at the plant's gain, not at wherever the PID stops correcting. A kiss error biases
+//!   Where the estimate measures the plant and not the controller, the update's fixed point is
+//!   the plant's gain, not wherever the PID stops correcting: so in the 45RFE's inertia phase
+//!   (`ĝ` = 1.653 against the lever's 1.67, whatever `g`). In its torque phase, 0.2 s long, the
+//!   drive shaft and the moving average delay the measured torque against the modelled clutch
+//!   torque, `ĝ` comes out at −1.07 against −1.33 and follows `g`: adapting it drives the gain
+//!   away, so the study adapts the inertia phase's gain only (docs/adaptation.md). A kiss error biases
 //!   `x` (the pressure above the belief is not the pressure above the kiss point), so the gains
 //!   adapt only in shifts whose kiss error was within `gate_Pa`: the fill is learnt first, and
 //!   the two laws do not chase one error. The PID's share of the command, `1 + Σ(u − u_ff) /
@@ -56,7 +63,7 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct KissGains {
     /// Fraction of the measured kiss error taken per shift, in (0, 1]. 0.5 halves the error a
-    /// shift (30 % off is within 1 % after five shifts) and halves the effect of one shift's
+    /// shift (30 % off is within 1 % after six shifts) and halves the effect of one shift's
     /// bad measurement (a noisy onset), the usual compromise of per-shift fill adaptation.
     #[serde(default = "half")]
     pub rate: f64,

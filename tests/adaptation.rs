@@ -376,10 +376,14 @@ fn a_bad_spec_is_an_error_with_its_place() {
                 "kiss_pressure_Pa\", gains: (rate: 2))",
             ),
         };
-        std::fs::write(&path, text).unwrap();
+        std::fs::write(&path, &text).unwrap();
         let e = load_adapt_spec(&path).unwrap_err();
         let name = field.split(':').next().unwrap();
         assert!(e.message.contains(name), "{field}: {e}");
+        // At the line and column of the field in the file.
+        let line = text.lines().position(|l| l.contains(name)).unwrap() + 1;
+        let column = text.lines().nth(line - 1).unwrap().find(name).unwrap() + 1;
+        assert_eq!((e.line, e.column), (line, column), "{field}: {e}");
     }
     // A path that does not lead into the scene stops the study before any run.
     std::fs::write(

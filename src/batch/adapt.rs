@@ -129,25 +129,46 @@ pub struct Start {
 impl AdaptSpec {
     /// Checks what parses but cannot run; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
+        self.check().map_err(|(_, m)| m)
+    }
+
+    /// [`AdaptSpec::validate`] with where: the failing field's path in the spec
+    /// (`starts[1].kiss_factor`, `kiss.gains.rate`) and the message.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let at = |path: &str, m: String| (path.to_string(), m);
         if self.shifts == 0 {
-            return Err("shifts must be >= 1".into());
+            return Err(at("shifts", "shifts must be >= 1".into()));
         }
         if self.shifts > 10_000 {
-            return Err(format!("shifts: {} is more than 10000", self.shifts));
+            return Err(at(
+                "shifts",
+                format!("shifts: {} is more than 10000", self.shifts),
+            ));
         }
-        self.kiss.gains.validate()?;
+        // The gains' messages start with their field (`kiss.rate must ...`): the path is that
+        // field under `gains`.
+        let in_gains = |m: String| {
+            let field = m.split_whitespace().next().unwrap_or_default();
+            let path = match field.split_once('.') {
+                Some((head, leaf)) => format!("{head}.gains.{leaf}"),
+                None => field.to_string(),
+            };
+            (path, m)
+        };
+        self.kiss.gains.validate().map_err(in_gains)?;
         if let Some(f) = &self.feedforward {
-            f.gains.validate()?;
+            f.gains.validate().map_err(in_gains)?;
             if f.torque_phase_gain.is_none() && f.inertia_phase_gain.is_none() {
-                return Err(
+                return Err(at(
+                    "feedforward",
                     "feedforward: name torque_phase_gain or inertia_phase_gain (or leave \
-                            feedforward out)"
+                     feedforward out)"
                         .into(),
-                );
+                ));
             }
         }
         if self.starts.is_empty() {
-            return Err("starts: name at least one series".into());
+            return Err(at("starts", "starts: name at least one series".into()));
         }
         for (k, s) in self.starts.iter().enumerate() {
             for (name, v) in [
@@ -155,9 +176,12 @@ impl AdaptSpec {
                 ("gain_factor", s.gain_factor),
             ] {
                 if !(v > 0.0 && v.is_finite()) {
-                    return Err(format!(
-                        "starts[{k}] ({}): {name} must be finite and > 0, got {v}",
-                        s.label
+                    return Err(at(
+                        &format!("starts[{k}].{name}"),
+                        format!(
+                            "starts[{k}] ({}): {name} must be finite and > 0, got {v}",
+                            s.label
+                        ),
                     ));
                 }
             }
@@ -181,7 +205,22 @@ impl AdaptSpec {
 
 /// Reads an adaptation spec; a parse error carries file, line and column, a bad value the field.
 pub fn load_adapt_spec(path: &Path) -> Result<AdaptSpec, crate::scene::SceneError> {
-    super::read_checked(path, "adaptation spec", AdaptSpec::validate)
+    use crate::scene::error::{SourceMap, Step};
+    let spec: AdaptSpec = crate::scene::read_ron(path, "adaptation spec")?;
+    let Err((field, message)) = spec.check() else {
+        return Ok(spec);
+    };
+    // At the field's place in the file (or the deepest part of its path written there).
+    let file = path.display().to_string();
+    let source = std::fs::read_to_string(path).unwrap_or_default();
+    let steps: Vec<Step> = field
+        .split(['.', '['])
+        .map(|s| match s.strip_suffix(']').map(str::parse::<usize>) {
+            Some(Ok(i)) => Step::Index(i),
+            _ => Step::Field(s),
+        })
+        .collect();
+    Err(SourceMap::new(&file, &source).error_path(&steps, &field, message))
 }
 
 /// The controller's adaptive values in one shift.

@@ -22,18 +22,8 @@ pub use spec::{ParameterSpec, Sampling, Setting, SweepSpec, Values};
 
 /// Reads a sweep spec file; errors carry file, line, column and field.
 pub fn load_spec(path: &std::path::Path) -> Result<SweepSpec, crate::scene::SceneError> {
-    read_checked(path, "sweep spec", SweepSpec::validate)
-}
-
-/// Reads a RON file of `what` (a spec) and checks it with `check`; a parse error carries file,
-/// line and column, a failed check the file and `check`'s message.
-pub(crate) fn read_checked<T: serde::de::DeserializeOwned>(
-    path: &std::path::Path,
-    what: &str,
-    check: impl FnOnce(&T) -> Result<(), String>,
-) -> Result<T, crate::scene::SceneError> {
-    let spec: T = crate::scene::read_ron(path, what)?;
-    check(&spec).map_err(|m| crate::scene::SceneError {
+    let spec: SweepSpec = crate::scene::read_ron(path, "sweep spec")?;
+    spec.validate().map_err(|m| crate::scene::SceneError {
         file: path.display().to_string(),
         line: 0,
         column: 0,

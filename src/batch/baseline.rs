@@ -19,15 +19,21 @@ pub struct BaselineShift {
     pub limit_s: f64,
 }
 
-/// Runs `baseline.scene` in every load case of `spec` (with the spec's fixed settings and the
-/// load case's values) and gives each load case's limit, in load-case order. Errors name the
-/// scene file and what failed (a file that does not load, a path of the sweep that the baseline
-/// scene lacks).
-pub fn baseline_shifts(
+/// Checks before a sweep that its objective's baseline (if any) can run: the scene loads and has
+/// every path of the sweep's fixed settings and load cases. The message names the file.
+pub fn check_baseline(app: &App, spec: &SweepSpec) -> Result<(), String> {
+    match spec.objective.as_ref().and_then(|o| o.baseline.as_ref()) {
+        Some(b) => baseline_cases(app, spec, b).map(|_| ()),
+        None => Ok(()),
+    }
+}
+
+/// The baseline scene, loaded and checked, and the sweep of one case per load case it runs.
+fn baseline_cases(
     app: &App,
     spec: &SweepSpec,
     baseline: &Baseline,
-) -> Result<Vec<BaselineShift>, String> {
+) -> Result<(crate::scene::Scene, SweepSpec), String> {
     let path = std::path::Path::new(&baseline.scene);
     let scene = app
         .load_file(path)
@@ -43,6 +49,19 @@ pub fn baseline_shifts(
     };
     super::runner::check_sweep(&scene, &loads)
         .map_err(|e| format!("objective baseline {}: {e}", baseline.scene))?;
+    Ok((scene, loads))
+}
+
+/// Runs `baseline.scene` in every load case of `spec` (with the spec's fixed settings and the
+/// load case's values) and gives each load case's limit, in load-case order. Errors name the
+/// scene file and what failed (a file that does not load, a path of the sweep that the baseline
+/// scene lacks).
+pub fn baseline_shifts(
+    app: &App,
+    spec: &SweepSpec,
+    baseline: &Baseline,
+) -> Result<Vec<BaselineShift>, String> {
+    let (scene, loads) = baseline_cases(app, spec, baseline)?;
     (0..load_case_count(&loads))
         .map(|k| {
             let r = run_case(app, &scene, &loads, k, None);

@@ -535,6 +535,11 @@ fn sweep(
         eprintln!("error: sweep: {e}");
         return ExitCode::FAILURE;
     }
+    // A baseline that cannot run is found now, not after the sweep.
+    if let Err(e) = crate::batch::baseline::check_baseline(app, &spec) {
+        eprintln!("error: sweep: {e}");
+        return ExitCode::FAILURE;
+    }
     // Held until the plots and the gain table are written too.
     let folder = match OutputLock::acquire(&out) {
         Ok(l) => l,
@@ -718,17 +723,19 @@ fn sweep_outputs(app: &App, spec: &crate::batch::SweepSpec, dir: &std::path::Pat
     let rows = crate::batch::results::read_journal(&crate::batch::runner::journal_path(dir));
     // The objective's baseline: each load case's shift-time limit.
     let baseline = match spec.objective.as_ref().and_then(|o| o.baseline.as_ref()) {
-        Some(b) => match crate::batch::baseline_shifts(app, spec, b) {
-            Ok(shifts) => shifts,
-            Err(e) => {
-                eprintln!("warning: {e}; no best cases chosen");
-                return;
-            }
-        },
-        None => Vec::new(),
+        Some(b) => crate::batch::baseline_shifts(app, spec, b),
+        None => Ok(Vec::new()),
+    };
+    // Without the baseline's limits no best case can be chosen; the plots are still drawn.
+    let (objective, baseline) = match baseline {
+        Ok(b) => (spec.objective.as_ref(), b),
+        Err(e) => {
+            eprintln!("warning: {e}; no best case chosen, no gain table written");
+            (None, Vec::new())
+        }
     };
     let limits: Vec<f64> = baseline.iter().map(|b| b.limit_s).collect();
-    if let Some(objective) = &spec.objective {
+    if let Some(objective) = objective {
         let best = crate::batch::best_per_load_case_within(spec, objective, &rows, &limits);
         let table = crate::batch::gain_table(spec, &best);
         let columns = spec.columns();

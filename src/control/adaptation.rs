@@ -77,14 +77,15 @@ pub struct KissGains {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FeedforwardGains {
-    /// Exponent of the measured ratio applied per shift, in (0, 1] (0.5: the square root of the
-    /// ratio, half the correction in log terms).
+    /// Fraction of the way from the gain to the shift's least-squares estimate taken per shift,
+    /// in (0, 1] (0.5: half the difference, so one shift's noisy estimate moves it half as far).
     #[serde(default = "half")]
     pub rate: f64,
     /// The gain adapts only in a shift whose kiss step (before the rate) was at most this, Pa.
     #[serde(default = "default_gate")]
     pub gate_Pa: f64,
-    /// Largest ratio read from one shift (and smallest, its inverse), > 1.
+    /// Largest ratio of a shift's estimate to the present gain (and smallest, its inverse), > 1:
+    /// the estimate is limited to `[g/max_ratio, g·max_ratio]` before the rate.
     #[serde(default = "default_max_ratio")]
     pub max_ratio: f64,
 }

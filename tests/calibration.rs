@@ -15,7 +15,7 @@ mod support {
 
 use shiftlab::batch::results::read_journal;
 use shiftlab::batch::runner::journal_path;
-use shiftlab::batch::{CaseResult, SweepOptions, SweepSpec};
+use shiftlab::batch::{CaseResult, SweepSpec};
 use std::path::Path;
 
 const MARGIN_S: f64 = 0.1;
@@ -41,15 +41,12 @@ fn run(scene: &str, spec: &SweepSpec, tag: &str) -> Vec<CaseResult> {
         .expect("scene loads")
         .scene;
     let dir = support::scratch::unmade("shiftlab_calibration", tag);
-    let opts = SweepOptions {
-        out: dir.to_path_buf(),
-        jobs: 2,
-        shard: (0, 1),
-        resume: false,
-        progress: false,
-        stop: None,
-    };
-    support::sweep::sweep(&base, spec, &opts).expect("sweep runs");
+    support::sweep::sweep(
+        &base,
+        spec,
+        &support::sweep::options(&dir, 2, (0, 1), false),
+    )
+    .expect("sweep runs");
     let mut rows = read_journal(&journal_path(&dir));
     rows.sort_by_key(|r| r.id);
     assert_eq!(rows.len(), shiftlab::batch::cases::case_count(spec));

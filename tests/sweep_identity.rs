@@ -29,15 +29,9 @@ fn out(name: &str) -> support::scratch::Scratch {
     support::scratch::unmade("shiftlab_identity", name)
 }
 
+/// One worker: the identity checks do not depend on the job count.
 fn options(dir: &Path, shard: (usize, usize), resume: bool) -> SweepOptions {
-    SweepOptions {
-        out: dir.to_path_buf(),
-        jobs: 1,
-        shard,
-        resume,
-        progress: false,
-        stop: None,
-    }
+    support::sweep::options(dir, 1, shard, resume)
 }
 
 const MASSES: &str = "1900.0, 2000.0, 2100.0, 2200.0";

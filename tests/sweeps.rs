@@ -9,10 +9,10 @@ mod support {
 
 use shiftlab::batch::cases::{case_count, case_values, shard_ids};
 use shiftlab::batch::runner::journal_path;
-use shiftlab::batch::{GainTable, Status, SweepOptions, SweepSpec, best_per_load_case};
+use shiftlab::batch::{GainTable, Status, SweepSpec, best_per_load_case};
 use std::path::{Path, PathBuf};
 
-use support::sweep::{scene, sweep};
+use support::sweep::{options, scene, sweep};
 
 fn spec(text: &str) -> SweepSpec {
     let spec: SweepSpec = shiftlab::scene::parse_ron("<test spec>", text).expect("spec parses");
@@ -34,17 +34,6 @@ const SPEC: &str = r#"(
 
 fn out(name: &str) -> support::scratch::Scratch {
     support::scratch::unmade("shiftlab_sweeps", name)
-}
-
-fn options(dir: &Path, jobs: usize, shard: (usize, usize), resume: bool) -> SweepOptions {
-    SweepOptions {
-        out: dir.to_path_buf(),
-        jobs,
-        shard,
-        resume,
-        progress: false,
-        stop: None,
-    }
 }
 
 fn results(dir: &Path) -> String {

@@ -429,13 +429,7 @@ fn run_one(
         }
         Err(panic) => {
             row.status = Status::Panicked;
-            row.error = Some(
-                panic
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_else(|| "panic".into()),
-            );
+            row.error = Some(super::runner::panic_message(panic.as_ref()));
         }
     }
     row

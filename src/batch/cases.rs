@@ -84,7 +84,11 @@ fn count_formula(spec: &SweepSpec) -> String {
             factors.push(count.to_string())
         }
     }
-    factors.join(" × ")
+    let formula = factors.join(" × ");
+    match spec.candidates.len() {
+        0 => formula,
+        n => format!("{formula}, plus {n} given candidates per load case"),
+    }
 }
 
 /// Candidates per load case: the given ones, then the sampled ones.

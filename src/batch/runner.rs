@@ -178,21 +178,23 @@ fn guarded(id: usize, params: Vec<f64>, body: impl FnOnce() -> CaseOutcome) -> C
             error: Some(e),
             figures: Figures::missing(),
         },
-        Err(panic) => {
-            let msg = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "panic".into());
-            CaseResult {
-                id,
-                params,
-                status: Status::Panicked,
-                error: Some(msg),
-                figures: Figures::missing(),
-            }
-        }
+        Err(panic) => CaseResult {
+            id,
+            params,
+            status: Status::Panicked,
+            error: Some(panic_message(panic.as_ref())),
+            figures: Figures::missing(),
+        },
     }
+}
+
+/// A caught panic's message (its `String` or `&str` payload), for a panicked row.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "panic".into())
 }
 
 /// Checks what can be checked of a sweep before it starts (and before its folder is made): the

@@ -385,8 +385,6 @@ pub struct UpshiftController {
     last: ControlOutputs,
     /// The on-coming element's friction law (the feedforward inverts it).
     law: Option<Box<dyn FrictionLaw>>,
-    /// The actuator model's predicted output during fill control, Pa.
-    fill_model: Option<FirstOrderLag>,
     /// Whether the fill pulse has ended.
     pulse_done: bool,
     /// The fill time of the current fill, s (NaN before one).
@@ -396,7 +394,8 @@ pub struct UpshiftController {
     /// ([`super::adaptation`]); read after a run, never read by the controller itself.
     observations: Vec<ShiftObservation>,
     /// The actuator model stepped with every command from the fill's start on (command terms:
-    /// the model's output plus its command offset), Pa.
+    /// the model's output plus its command offset), Pa: what fill control lands on the hold
+    /// and what the adaptation's observations read.
     observer: Option<FirstOrderLag>,
     /// The observer's value a tick ago, Pa.
     observer_before: f64,
@@ -518,7 +517,6 @@ impl UpshiftController {
             torque_phase_onset_Nm: f64::NAN,
             last: ControlOutputs::default(),
             law: None,
-            fill_model: None,
             pulse_done: false,
             fill_time_s: f64::NAN,
             tick_s,
@@ -635,11 +633,12 @@ impl UpshiftController {
             (Mode::Idle, ShiftStage::Fill) if self.spec.fill_control.is_some() => {
                 let m = self.spec.actuator_model.expect("validated");
                 let f = self.spec.fill_control.expect("validated");
+                // Where the actuator is, in command terms (as the hold is).
                 let from = if i.pressure_output_Pa.is_finite() {
                     i.pressure_output_Pa
                 } else {
                     0.0
-                };
+                } + m.command_offset_Pa;
                 self.fill_time_s = m.fill_time_s.unwrap_or_else(|| {
                     lag_fill_time_s(
                         m.time_constant_s,
@@ -648,14 +647,10 @@ impl UpshiftController {
                         self.hold_pressure(),
                     )
                 });
-                self.fill_model = Some(FirstOrderLag::new(m.time_constant_s, from));
                 self.pulse_done = false;
                 self.mode = Mode::Fill { start_s: t };
-                self.observer = Some(FirstOrderLag::new(
-                    m.time_constant_s,
-                    from + m.command_offset_Pa,
-                ));
-                self.observer_before = from + m.command_offset_Pa;
+                self.observer = Some(FirstOrderLag::new(m.time_constant_s, from));
+                self.observer_before = from;
                 self.observations.push(ShiftObservation {
                     command_s: t,
                     planned_torque_phase_s: t + f.torque_phase_at_s,
@@ -731,7 +726,7 @@ impl UpshiftController {
                     .expect("fill mode needs fill control");
                 let hold = self.hold_pressure();
                 let dt = self.tick_s;
-                let model = self.fill_model.as_mut().expect("set at the fill's start");
+                let model = self.observer.as_ref().expect("set at the fill's start");
                 let u = if self.pulse_done {
                     hold
                 } else if model.tau_s() > 0.0
@@ -758,7 +753,7 @@ impl UpshiftController {
                     self.pulse_done = true;
                     hold
                 };
-                model.step(u, dt);
+                // The model steps with the command at the end of the tick.
                 out.pressure_Pa = Some(u);
             }
             Mode::Torque { ramp, p0 } => {

@@ -19,3 +19,15 @@ pub fn scene() -> Scene {
         .expect("scene loads")
         .scene
 }
+
+/// Options for a quiet sweep into `dir` (no progress line, no stop flag).
+pub fn options(dir: &Path, jobs: usize, shard: (usize, usize), resume: bool) -> SweepOptions {
+    SweepOptions {
+        out: dir.to_path_buf(),
+        jobs,
+        shard,
+        resume,
+        progress: false,
+        stop: None,
+    }
+}
